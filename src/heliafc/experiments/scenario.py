@@ -1,0 +1,522 @@
+"""Scenario files: the public TOML format of a closed-loop experiment.
+
+A scenario fixes everything of a run except the controller: duration, step,
+controller sample rate, plant and rotor model, helicopter, initial state,
+set-point, noise, saturation, the controllers to compare and the disturbances
+(Eq. 70-74). The schema is documented field by field in ``docs/scenarios.md``;
+the paper's scenarios (Table 2) ship in ``heliafc/data/scenarios``.
+
+Every problem with a file raises :class:`ScenarioError`, whose message is one
+line: ``"<file>: field '<dotted.field>': <what is allowed>, got <what was given>"``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from heliafc.model.disturbance import FRAMES, KINDS, DisturbanceSpec
+from heliafc.params import Helicopter, ParameterError, load_helicopter
+from heliafc.sim.config import CONTROLLERS, PLANTS, ROTORS, SimConfig
+
+__all__ = [
+    "GAINS",
+    "Scenario",
+    "ScenarioError",
+    "list_scenarios",
+    "load_scenario",
+    "parse_scenario",
+    "scenario_path",
+]
+
+GAINS = ("paper", "synthesized")
+#: Relative tolerance for "dt divides the duration / control period into whole steps".
+STEP_RTOL = 1e-9
+
+
+class ScenarioError(ValueError):
+    """A scenario file is invalid; ``str(exc)`` is one line naming file and field."""
+
+
+# ---------------------------------------------------------------------------
+# The scenario object
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed, validated scenario. Units: s, Hz, m, rad, N, N m.
+
+    ``control_rate`` is ``None`` for a continuous controller. ``helicopter`` is
+    ``"paper"`` or an absolute path to a parameter TOML file. ``source`` is the
+    file the scenario came from (for messages and the manifest).
+    """
+
+    name: str = "scenario"
+    duration: float = 100.0
+    seed: int = 0
+    dt: float = 0.001
+    control_rate: float | None = 1000.0
+    record_every: int = 1
+    plant: str = "full"
+    rotor: str = "bemt"
+    helicopter: str = "paper"
+    initial_position: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    initial_yaw: float = 0.1
+    reference_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    reference_yaw: float = 0.0
+    accel_noise_variance: float = 0.0231
+    saturate: bool = False
+    controllers: tuple[str, ...] = ("hinf", "afc_hinf")
+    gains: str = "paper"
+    disturbances: tuple[DisturbanceSpec, ...] = ()
+    source: str = "<scenario>"
+
+    def sim_config(self, controller: str) -> SimConfig:
+        """The :class:`~heliafc.sim.config.SimConfig` of one controller on this scenario."""
+        if controller not in CONTROLLERS:
+            raise ScenarioError(
+                f"{self.source}: field 'controllers.names': allowed {_names(CONTROLLERS)}, "
+                f"got {controller!r}"
+            )
+        return SimConfig(
+            controller=controller,
+            plant=self.plant,
+            rotor=self.rotor,
+            duration=self.duration,
+            dt=self.dt,
+            control_rate=self.control_rate,
+            initial_position=self.initial_position,
+            initial_yaw=self.initial_yaw,
+            reference_position=self.reference_position,
+            reference_yaw=self.reference_yaw,
+            disturbances=self.disturbances,
+            accel_noise_variance=self.accel_noise_variance,
+            seed=self.seed,
+            saturate=self.saturate,
+            gains=self.gains,
+            record_every=self.record_every,
+        )
+
+    def load_helicopter(self) -> Helicopter:
+        """The helicopter of ``[model] helicopter`` (already checked at load time)."""
+        try:
+            return load_helicopter(self.helicopter)
+        except ParameterError as exc:
+            raise ScenarioError(f"{self.source}: field 'model.helicopter': {exc}") from None
+
+    def replace(self, **changes: Any) -> Scenario:
+        """A copy with fields changed, validated again like a file would be.
+
+        Used for quick runs (``duration=5.0``), other seeds and rotor models.
+        """
+        new = dataclasses.replace(self, **changes)
+        return parse_scenario(new.to_dict(), self.source, base_dir=None)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as a TOML-shaped dict (what the manifest records).
+
+        ``parse_scenario(s.to_dict(), ...)`` gives back ``s``. Infinite ``end``
+        times are left out (TOML has ``inf`` but JSON does not).
+        """
+        dist: list[dict[str, Any]] = []
+        for d in self.disturbances:
+            entry: dict[str, Any] = {
+                "type": d.kind,
+                "start": d.start,
+                "amplitude": list(d.amplitude),
+            }
+            if d.kind.endswith("sine"):
+                entry["omega"] = d.omega
+                entry["phase"] = d.phase
+            if math.isfinite(d.end):
+                entry["end"] = d.end
+            if d.kind.startswith("force"):
+                entry["frame"] = d.frame
+            dist.append(entry)
+        return {
+            "name": self.name,
+            "duration": self.duration,
+            "seed": self.seed,
+            "simulation": {
+                "dt": self.dt,
+                "control_rate": "continuous" if self.control_rate is None else self.control_rate,
+                "record_every": self.record_every,
+            },
+            "model": {"plant": self.plant, "rotor": self.rotor, "helicopter": self.helicopter},
+            "initial": {"position": list(self.initial_position), "yaw": self.initial_yaw},
+            "reference": {"position": list(self.reference_position), "yaw": self.reference_yaw},
+            "sensors": {"accel_noise_variance": self.accel_noise_variance},
+            "actuators": {"saturate": self.saturate},
+            "controllers": {"names": list(self.controllers), "gains": self.gains},
+            "disturbances": dist,
+        }
+
+
+# ---------------------------------------------------------------------------
+# Loading
+
+
+def _scenario_dir() -> Any:
+    return resources.files("heliafc").joinpath("data/scenarios")
+
+
+def list_scenarios() -> list[str]:
+    """Short names of the shipped scenarios (``exp1`` ... ``exp5``, ``exp2-sat`` ...)."""
+    names = [p.name[:-5] for p in _scenario_dir().iterdir() if p.name.endswith(".toml")]
+    return sorted(names)
+
+
+def scenario_path(name: str) -> Path:
+    """Path of a shipped scenario by short name."""
+    return Path(str(_scenario_dir().joinpath(f"{name}.toml")))
+
+
+def load_scenario(source: str | Path) -> Scenario:
+    """Load a scenario from a TOML file, or a shipped one by short name (``"exp3"``).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the file, the field and what is allowed.
+    """
+    text_source = str(source)
+    path = Path(source)
+    if not path.exists() and "/" not in text_source and not text_source.endswith(".toml"):
+        if text_source in list_scenarios():
+            path = scenario_path(text_source)
+        else:
+            raise ScenarioError(
+                f"{text_source}: no such file, and not a shipped scenario "
+                f"(shipped: {', '.join(list_scenarios())})"
+            )
+    src = str(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"{src}: cannot read file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{src}: not a UTF-8 text file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{src}: invalid TOML ({_one_line(str(exc))})") from None
+    return parse_scenario(data, src, base_dir=path.parent)
+
+
+# ---------------------------------------------------------------------------
+# Validation
+
+_TOP = {
+    "name",
+    "duration",
+    "seed",
+    "simulation",
+    "model",
+    "initial",
+    "reference",
+    "sensors",
+    "actuators",
+    "controllers",
+    "disturbances",
+}
+_TABLES: dict[str, set[str]] = {
+    "simulation": {"dt", "control_rate", "record_every"},
+    "model": {"plant", "rotor", "helicopter"},
+    "initial": {"position", "yaw"},
+    "reference": {"position", "yaw"},
+    "sensors": {"accel_noise_variance"},
+    "actuators": {"saturate"},
+    "controllers": {"names", "gains"},
+}
+_DIST_KEYS = {"type", "start", "end", "amplitude", "omega", "phase", "frame"}
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
+def _names(options: tuple[str, ...] | list[str] | set[str]) -> str:
+    return " | ".join(f'"{o}"' for o in options)
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return "[" + ", ".join(_fmt(v) for v in value) + "]" if len(value) <= 6 else "an array"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
+
+
+class _Checker:
+    def __init__(self, src: str) -> None:
+        self.src = src
+
+    def fail(self, key: str, message: str) -> ScenarioError:
+        return ScenarioError(f"{self.src}: field '{key}': {message}")
+
+    def table(self, data: dict[str, Any], key: str) -> dict[str, Any]:
+        value = data.get(key, {})
+        if not isinstance(value, dict):
+            raise self.fail(key, f"must be a table [{key}], got {_fmt(value)}")
+        unknown = sorted(set(value) - _TABLES[key])
+        if unknown:
+            raise self.fail(
+                f"{key}.{unknown[0]}",
+                f"unknown key (allowed in [{key}]: {', '.join(sorted(_TABLES[key]))})",
+            )
+        return value
+
+    def number(
+        self,
+        table: dict[str, Any],
+        name: str,
+        key: str,
+        default: float | None,
+        *,
+        positive: bool = False,
+        nonnegative: bool = False,
+    ) -> float:
+        if name not in table:
+            if default is None:
+                raise self.fail(key, "is required")
+            return default
+        value = table[name]
+        return self._num(value, key, positive=positive, nonnegative=nonnegative)
+
+    def _num(
+        self, value: Any, key: str, *, positive: bool = False, nonnegative: bool = False
+    ) -> float:
+        what = "a number > 0" if positive else "a number >= 0" if nonnegative else "a number"
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(key, f"must be {what}, got {_fmt(value)}")
+        x = float(value)
+        if not math.isfinite(x):
+            raise self.fail(key, f"must be a finite number, got {x}")
+        if positive and x <= 0.0:
+            raise self.fail(key, f"must be {what}, got {_fmt(value)}")
+        if nonnegative and x < 0.0:
+            raise self.fail(key, f"must be {what}, got {_fmt(value)}")
+        return x
+
+    def vector(
+        self, table: dict[str, Any], name: str, key: str, default: tuple[float, float, float] | None
+    ) -> tuple[float, float, float]:
+        if name not in table:
+            if default is None:
+                raise self.fail(key, "is required (an array of 3 numbers)")
+            return default
+        value = table[name]
+        if not isinstance(value, list):
+            raise self.fail(key, f"must be an array of 3 numbers, got {_fmt(value)}")
+        if len(value) != 3:
+            raise self.fail(key, f"must be an array of 3 numbers, got {len(value)} elements")
+        x, y, z = (self._num(v, f"{key}[{i}]") for i, v in enumerate(value))
+        return (x, y, z)
+
+    def choice(
+        self, table: dict[str, Any], name: str, key: str, default: str, options: tuple[str, ...]
+    ) -> str:
+        value = table.get(name, default)
+        if not isinstance(value, str) or value not in options:
+            raise self.fail(key, f"allowed {_names(options)}, got {_fmt(value)}")
+        return value
+
+    def boolean(self, table: dict[str, Any], name: str, key: str, default: bool) -> bool:
+        value = table.get(name, default)
+        if not isinstance(value, bool):
+            raise self.fail(key, f"must be true or false, got {_fmt(value)}")
+        return value
+
+    def integer(
+        self, table: dict[str, Any], name: str, key: str, default: int, *, minimum: int
+    ) -> int:
+        value = table.get(name, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.fail(key, f"must be an integer >= {minimum}, got {_fmt(value)}")
+        if value < minimum or value >= 2**63:
+            raise self.fail(key, f"must be an integer >= {minimum} (and < 2^63), got {value}")
+        return value
+
+
+def _whole_steps(total: float, step: float) -> bool:
+    n = total / step
+    return n >= 1.0 - STEP_RTOL and abs(n - round(n)) <= STEP_RTOL * max(1.0, n)
+
+
+def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None) -> Scenario:
+    """Validate TOML-shaped ``data`` and build a :class:`Scenario`.
+
+    ``base_dir``: directory against which a relative ``model.helicopter`` path
+    is resolved (the scenario file's directory); ``None``: current directory.
+    """
+    c = _Checker(src)
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{src}: a scenario must be a TOML table")
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        raise c.fail(unknown[0], f"unknown key (allowed: {', '.join(sorted(_TOP))})")
+
+    name = data.get("name", Path(src).stem)
+    if not isinstance(name, str) or not name.strip():
+        raise c.fail("name", f"must be a non-empty string, got {_fmt(name)}")
+    duration = c.number(data, "duration", "duration", 100.0, positive=True)
+    seed = c.integer(data, "seed", "seed", 0, minimum=0)
+
+    sim = c.table(data, "simulation")
+    dt = c.number(sim, "dt", "simulation.dt", 0.001, positive=True)
+    rate_raw = sim.get("control_rate", 1000.0)
+    control_rate: float | None
+    if isinstance(rate_raw, str):
+        if rate_raw != "continuous":
+            raise c.fail(
+                "simulation.control_rate",
+                f'must be a rate in Hz (> 0, at most 1/dt) or "continuous", got {_fmt(rate_raw)}',
+            )
+        control_rate = None
+    else:
+        if isinstance(rate_raw, bool) or not isinstance(rate_raw, int | float):
+            raise c.fail(
+                "simulation.control_rate",
+                f'must be a rate in Hz (> 0, at most 1/dt) or "continuous", got {_fmt(rate_raw)}',
+            )
+        control_rate = c._num(rate_raw, "simulation.control_rate", positive=True)
+        if control_rate * dt > 1.0 + STEP_RTOL:
+            raise c.fail(
+                "simulation.control_rate",
+                f"must be at most 1/dt = {1.0 / dt:g} Hz, got {control_rate:g}",
+            )
+        if not _whole_steps(1.0 / control_rate, dt):
+            raise c.fail(
+                "simulation.control_rate",
+                f"the control period 1/rate = {1.0 / control_rate:g} s must be a whole number "
+                f"of steps dt = {dt:g} s",
+            )
+    if not _whole_steps(duration, dt):
+        raise c.fail(
+            "simulation.dt",
+            f"must divide duration = {duration:g} s into whole steps, got {dt:g} s",
+        )
+    record_every = c.integer(sim, "record_every", "simulation.record_every", 1, minimum=0)
+
+    model = c.table(data, "model")
+    plant = c.choice(model, "plant", "model.plant", "full", PLANTS)
+    rotor = c.choice(model, "rotor", "model.rotor", "bemt", ROTORS)
+    heli_raw = model.get("helicopter", "paper")
+    if not isinstance(heli_raw, str) or not heli_raw:
+        raise c.fail(
+            "model.helicopter", f'must be "paper" or a path to a TOML file, got {_fmt(heli_raw)}'
+        )
+    helicopter = heli_raw
+    if heli_raw != "paper":
+        p = Path(heli_raw).expanduser()
+        if not p.is_absolute() and base_dir is not None:
+            p = base_dir / p
+        helicopter = str(p.resolve())
+    try:
+        load_helicopter(helicopter)
+    except ParameterError as exc:
+        raise c.fail("model.helicopter", _one_line(str(exc))) from None
+
+    initial = c.table(data, "initial")
+    initial_position = c.vector(initial, "position", "initial.position", (1.0, 1.0, 1.0))
+    initial_yaw = c.number(initial, "yaw", "initial.yaw", 0.1)
+    reference = c.table(data, "reference")
+    reference_position = c.vector(reference, "position", "reference.position", (0.0, 0.0, 0.0))
+    reference_yaw = c.number(reference, "yaw", "reference.yaw", 0.0)
+
+    sensors = c.table(data, "sensors")
+    noise = c.number(
+        sensors, "accel_noise_variance", "sensors.accel_noise_variance", 0.0231, nonnegative=True
+    )
+    actuators = c.table(data, "actuators")
+    saturate = c.boolean(actuators, "saturate", "actuators.saturate", False)
+
+    ctrl = c.table(data, "controllers")
+    names_raw = ctrl.get("names", ["hinf", "afc_hinf"])
+    if not isinstance(names_raw, list) or not names_raw:
+        raise c.fail(
+            "controllers.names",
+            f"must be a non-empty array of {_names(CONTROLLERS)}, got {_fmt(names_raw)}",
+        )
+    for i, n in enumerate(names_raw):
+        if not isinstance(n, str) or n not in CONTROLLERS:
+            raise c.fail(f"controllers.names[{i}]", f"allowed {_names(CONTROLLERS)}, got {_fmt(n)}")
+    if len(set(names_raw)) != len(names_raw):
+        raise c.fail("controllers.names", f"must not repeat a controller, got {_fmt(names_raw)}")
+    gains = c.choice(ctrl, "gains", "controllers.gains", "paper", GAINS)
+
+    dist_raw = data.get("disturbances", [])
+    if not isinstance(dist_raw, list) or not all(isinstance(d, dict) for d in dist_raw):
+        raise c.fail(
+            "disturbances",
+            f"must be an array of tables ([[disturbances]]), got {_fmt(dist_raw)}",
+        )
+    disturbances = tuple(
+        _disturbance(c, d, f"disturbances[{i}]", duration) for i, d in enumerate(dist_raw)
+    )
+
+    return Scenario(
+        name=name,
+        duration=duration,
+        seed=seed,
+        dt=dt,
+        control_rate=control_rate,
+        record_every=record_every,
+        plant=plant,
+        rotor=rotor,
+        helicopter=helicopter,
+        initial_position=initial_position,
+        initial_yaw=initial_yaw,
+        reference_position=reference_position,
+        reference_yaw=reference_yaw,
+        accel_noise_variance=noise,
+        saturate=saturate,
+        controllers=tuple(names_raw),
+        gains=gains,
+        disturbances=disturbances,
+        source=src,
+    )
+
+
+def _disturbance(c: _Checker, d: dict[str, Any], key: str, duration: float) -> DisturbanceSpec:
+    unknown = sorted(set(d) - _DIST_KEYS)
+    if unknown:
+        raise c.fail(
+            f"{key}.{unknown[0]}",
+            f"unknown key (allowed in [[disturbances]]: {', '.join(sorted(_DIST_KEYS))})",
+        )
+    if "type" not in d:
+        raise c.fail(f"{key}.type", f"is required, one of {_names(KINDS)}")
+    kind = c.choice(d, "type", f"{key}.type", "", KINDS)
+    start = c.number(d, "start", f"{key}.start", 0.0, nonnegative=True)
+    end = math.inf
+    if "end" in d:
+        end = c.number(d, "end", f"{key}.end", None)
+        if end <= start:
+            raise c.fail(f"{key}.end", f"must be later than start = {start:g} s, got {end:g}")
+    amplitude = c.vector(d, "amplitude", f"{key}.amplitude", None)
+    sine = kind.endswith("sine")
+    omega = phase = 0.0
+    if sine:
+        omega = c.number(d, "omega", f"{key}.omega", None)
+        phase = c.number(d, "phase", f"{key}.phase", 0.0)
+    else:
+        for extra in ("omega", "phase"):
+            if extra in d:
+                raise c.fail(f"{key}.{extra}", f"applies to sines only, not to {kind!r}")
+    if kind.startswith("force"):
+        frame = c.choice(d, "frame", f"{key}.frame", "inertial", FRAMES)
+    else:
+        frame = c.choice(d, "frame", f"{key}.frame", "body", ("body",))
+    return DisturbanceSpec(
+        kind=kind, start=start, amplitude=amplitude, omega=omega, phase=phase, end=end, frame=frame
+    )
