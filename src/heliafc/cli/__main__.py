@@ -1,0 +1,7 @@
+"""``python -m heliafc.cli``."""
+
+import sys
+
+from heliafc.cli.main import main
+
+sys.exit(main())

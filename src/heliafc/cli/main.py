@@ -1,0 +1,313 @@
+"""The ``heliafc`` command: parse, call, print.
+
+Subcommands: ``run``, ``reproduce``, ``synth``, ``montecarlo``, ``bench``.
+Bad input (an invalid scenario or helicopter file, a bad option) ends with a
+one-line message on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+__all__ = ["build_parser", "main"]
+
+EXIT_OK = 0
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """Bad input found by the command line itself; its message is one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors are one line on stderr (exit code 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+    if not x > 0.0 or x == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return x
+
+
+def _seed(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return n
+
+
+def _workers(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return n
+
+
+def _check_out(path: Path) -> None:
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"--out {path}: exists and is not a directory")
+
+
+# ---------------------------------------------------------------------------
+# Handlers
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from heliafc.experiments.runs import run_scenario
+    from heliafc.experiments.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    changes: dict[str, Any] = {}
+    if args.duration is not None:
+        changes["duration"] = args.duration
+    if args.seed is not None:
+        changes["seed"] = args.seed
+    if args.rotor is not None:
+        changes["rotor"] = args.rotor
+    if changes:
+        scenario = scenario.replace(**changes)
+    out = Path(args.out)
+    _check_out(out)
+    summary = run_scenario(scenario, out, progress=not args.no_progress)
+    _print_summary(summary, out)
+    return EXIT_OK
+
+
+def _fmt(x: Any, digits: int = 4) -> str:
+    return "-" if x is None else f"{x:.{digits}f}"
+
+
+def _print_summary(summary: dict[str, Any], out: Path) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(
+        title=f"{summary['scenario']} ({summary['rotor']} rotor, {summary['duration']:g} s)"
+    )
+    for col in (
+        "controller",
+        "status",
+        "E pos (m)",
+        "E yaw (rad)",
+        "final pos (m)",
+        "final yaw (rad)",
+        "max |roll|",
+        "max |pitch|",
+    ):
+        table.add_column(col, justify="left" if col in ("controller", "status") else "right")
+    for name, m in summary["controllers"].items():
+        status = m["status"]
+        if status != "ok":
+            status = f"{status} at {_fmt(m.get('time'), 2)} s"
+        table.add_row(
+            name,
+            status,
+            _fmt(m["E_position_m"]),
+            _fmt(m["E_yaw_rad"]),
+            _fmt(m["final_position_error_m"]),
+            _fmt(m["final_yaw_error_rad"]),
+            _fmt(m["max_abs_roll_rad"], 3),
+            _fmt(m["max_abs_pitch_rad"], 3),
+        )
+    console = Console()
+    console.print(table)
+    console.print(
+        f"wrote {out}/summary.json, timeseries.npz, response.png, inputs.png, manifest.json"
+    )
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from heliafc.experiments.paper import reproduce
+
+    out = Path(args.out)
+    _check_out(out)
+    rotors = ["bemt", "printed", "linear"] if args.rotor == "all" else [args.rotor]
+    result = reproduce(
+        out,
+        rotors=rotors,
+        duration=args.duration,
+        workers=args.workers,
+        progress=not args.no_progress,
+    )
+    from rich.console import Console
+
+    console = Console()
+    console.print(result["tables_md"])
+    console.print(f"wrote {out}/tables.md, tables.json, report.md and figures per rotor model")
+    return EXIT_OK
+
+
+def _cmd_synth(args: argparse.Namespace) -> int:
+    try:
+        from heliafc.control import hinf
+    except ImportError as exc:
+        raise UsageError(f"synth: heliafc.control.hinf is not available ({exc})") from None
+    runner = getattr(hinf, "main_synth", None)
+    if runner is not None:
+        return int(runner(args) or 0)
+    result = hinf.synthesize()
+    check = hinf.verify(result)
+    print(hinf.format_report(result, check))
+    return EXIT_OK
+
+
+def _cmd_montecarlo(args: argparse.Namespace) -> int:
+    # Provided by heliafc.experiments.campaign (another module's owner).
+    from heliafc.experiments.campaign import main_montecarlo
+
+    return int(main_montecarlo(args) or 0)
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    # Provided by heliafc.experiments.bench (another module's owner).
+    from heliafc.experiments.bench import main_bench
+
+    return int(main_bench(args) or 0)
+
+
+def _external_arguments(parser: argparse.ArgumentParser, module: str, hook: str) -> None:
+    """Let the module that implements a subcommand add its own options.
+
+    ``module.hook(parser)`` is called when it exists; otherwise the remaining
+    command-line words are passed through as ``args.rest``.
+    """
+    import importlib
+
+    try:
+        add = getattr(importlib.import_module(module), hook)
+    except (ImportError, AttributeError):
+        parser.add_argument("rest", nargs=argparse.REMAINDER, help="options of the subcommand")
+        return
+    add(parser)
+
+
+# ---------------------------------------------------------------------------
+# Parser
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``heliafc`` parser. ``command``: the chosen subcommand, if known, so that
+    the options of externally provided subcommands are only imported when needed."""
+    parser = _Parser(
+        prog="heliafc",
+        description="Unmanned-helicopter simulation and acceleration-feedback-enhanced "
+        "H-infinity control (He & Han, JGCD 2010).",
+    )
+    from heliafc.experiments.runs import package_version
+
+    parser.add_argument("--version", action="version", version=f"heliafc {package_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    rotors = ("bemt", "printed", "linear")
+    p = sub.add_parser(
+        "run",
+        help="run a scenario with every listed controller",
+        description="Run every controller of a scenario file (or a shipped scenario by "
+        "name: exp1..exp5, exp2-sat..exp5-sat) and write summary.json, timeseries.npz, "
+        "response.png, inputs.png and manifest.json into --out.",
+    )
+    p.add_argument("scenario", help="scenario TOML file, or a shipped scenario name (e.g. exp3)")
+    p.add_argument("--out", required=True, help="output directory (created)")
+    p.add_argument("--duration", type=_positive_float, help="override the duration, s")
+    p.add_argument("--seed", type=_seed, help="override the noise seed")
+    p.add_argument("--rotor", choices=rotors, help="override the rotor model")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_cmd_run)
+
+    p = sub.add_parser(
+        "reproduce",
+        help="reproduce the paper: Tables 3-4, Figs. 5-14, report",
+        description="Run experiments 1-5 (Table 2) with both controllers and 2-5 with the "
+        "limits (75) for afc_hinf, for each rotor model; write tables.md, tables.json, "
+        "report.md and <rotor>/fig05.png ... fig14.png into --out.",
+    )
+    p.add_argument("--out", required=True, help="output directory (created)")
+    p.add_argument(
+        "--rotor",
+        choices=(*rotors, "all"),
+        default="all",
+        help="rotor model of the truth plant (default: all)",
+    )
+    p.add_argument(
+        "--duration",
+        type=_positive_float,
+        help="shorten every experiment to this many seconds (quick check; claims need 100 s)",
+    )
+    p.add_argument("--workers", type=_workers, default=2, help="worker processes (default 2)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "synth",
+        help="synthesize and verify the H-infinity gains (LMI of Theorem 1)",
+        description="Solve the LMI (55) for the position and yaw loops, check the result "
+        "independently and print a report (heliafc.control.hinf).",
+    )
+    if command == "synth":
+        _external_arguments(p, "heliafc.control.hinf", "add_synth_arguments")
+    p.set_defaults(handler=_cmd_synth)
+
+    p = sub.add_parser(
+        "montecarlo",
+        help="Monte Carlo campaign over parameters, seeds and disturbances",
+        description="Monte Carlo campaign (heliafc.experiments.campaign).",
+    )
+    if command == "montecarlo":
+        _external_arguments(p, "heliafc.experiments.campaign", "add_montecarlo_arguments")
+    p.set_defaults(handler=_cmd_montecarlo)
+
+    p = sub.add_parser(
+        "bench",
+        help="benchmark the closed loop against python-control and solve_ivp",
+        description="Speed benchmarks (heliafc.experiments.bench).",
+    )
+    if command == "bench":
+        _external_arguments(p, "heliafc.experiments.bench", "add_bench_arguments")
+    p.set_defaults(handler=_cmd_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heliafc``; returns the exit code."""
+    from heliafc.experiments.scenario import ScenarioError
+    from heliafc.params import ParameterError
+
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in args_list if not a.startswith("-")), None)
+    parser = build_parser(command)
+    try:
+        args = parser.parse_args(args_list)
+    except SystemExit as exc:
+        return int(exc.code) if isinstance(exc.code, int) else EXIT_USAGE
+    try:
+        return int(args.handler(args))
+    except (ScenarioError, ParameterError, UsageError) as exc:
+        print(f"heliafc {args.command}: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:
+        print(f"heliafc {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"heliafc {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
