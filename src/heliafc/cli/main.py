@@ -162,10 +162,26 @@ def _cmd_synth(args: argparse.Namespace) -> int:
     runner = getattr(hinf, "main_synth", None)
     if runner is not None:
         return int(runner(args) or 0)
-    result = hinf.synthesize()
-    check = hinf.verify(result)
-    print(hinf.format_report(result, check))
-    return EXIT_OK
+    channels = {"position": hinf.position_channel, "yaw": hinf.yaw_channel}
+    names = list(channels) if args.channel == "both" else [args.channel]
+    gains: dict[str, Any] = {}
+    failed = False
+    for name in names:
+        channel = channels[name]()
+        try:
+            res = hinf.synthesize(channel, gamma=args.gamma, objective=args.objective)
+        except RuntimeError as exc:
+            print(f"heliafc synth: {exc}", file=sys.stderr)
+            return 1
+        check = hinf.verify(channel, res.K, gamma=args.gamma, certificate=True)
+        print(hinf.format_report(check, res, nbar=channel.nbar))
+        gains[name] = {"K": res.K.tolist(), "gamma": args.gamma, "passes": bool(check.passes)}
+        failed = failed or not check.passes
+    if args.json:
+        from heliafc.experiments.runs import write_json
+
+        write_json(args.json, gains)
+    return 1 if failed else EXIT_OK
 
 
 def _cmd_montecarlo(args: argparse.Namespace) -> int:
@@ -260,8 +276,17 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         description="Solve the LMI (55) for the position and yaw loops, check the result "
         "independently and print a report (heliafc.control.hinf).",
     )
-    if command == "synth":
-        _external_arguments(p, "heliafc.control.hinf", "add_synth_arguments")
+    p.add_argument(
+        "--channel", choices=("position", "yaw", "both"), default="both", help="(default both)"
+    )
+    p.add_argument("--gamma", type=_positive_float, default=1.0, help="L2 gain bound (default 1)")
+    p.add_argument(
+        "--objective",
+        choices=("peak", "feasibility"),
+        default="peak",
+        help="how to pick one K of the feasible set (default peak)",
+    )
+    p.add_argument("--json", help="also write the gains to this JSON file")
     p.set_defaults(handler=_cmd_synth)
 
     p = sub.add_parser(

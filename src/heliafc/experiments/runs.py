@@ -31,7 +31,7 @@ import tempfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -174,7 +174,7 @@ def write_timeseries(path: str | Path, traces: Iterable[Trace]) -> None:
         for key in _ARRAYS:
             arrays[f"{tr.controller}_{key}"] = getattr(tr, key)
     arrays["controllers"] = np.array(names)
-    _atomic(Path(path), lambda fh: np.savez_compressed(fh, **arrays), binary=True)
+    _atomic(Path(path), lambda fh: cast(Any, np.savez_compressed)(fh, **arrays), binary=True)
 
 
 def package_version() -> str:

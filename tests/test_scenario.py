@@ -1,0 +1,393 @@
+"""Scenario files: every kind of invalid file, through the command line; shipped files parse."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from heliafc.cli.main import main
+from heliafc.experiments.scenario import (
+    Scenario,
+    ScenarioError,
+    list_scenarios,
+    load_scenario,
+    parse_scenario,
+)
+
+VALID = """\
+name = "exp3-sine-force"
+duration = 100.0
+seed = 0
+
+[simulation]
+dt = 0.001
+control_rate = 1000.0
+
+[model]
+plant = "full"
+rotor = "bemt"
+helicopter = "paper"
+
+[initial]
+position = [1.0, 1.0, 1.0]
+yaw = 0.1
+
+[reference]
+position = [0.0, 0.0, 0.0]
+yaw = 0.0
+
+[sensors]
+accel_noise_variance = 0.0231
+
+[actuators]
+saturate = false
+
+[controllers]
+names = ["hinf", "afc_hinf"]
+gains = "paper"
+
+[[disturbances]]
+type = "force_sine"
+start = 20.0
+amplitude = [10.0, 10.0, 10.0]
+omega = 0.2
+"""
+
+
+def _edit(old: str, new: str) -> str:
+    assert old in VALID, old
+    return VALID.replace(old, new, 1)
+
+
+# (id, file text, field named in the message, a word the message must contain)
+INVALID = [
+    ("toml-syntax", VALID.replace("seed = 0", "seed = = 0"), None, "invalid TOML"),
+    ("unknown-top-key", "colour = 1\n" + VALID, "colour", "unknown key"),
+    ("unknown-table", _edit("[sensors]", "[wind]\nspeed = 1.0\n\n[sensors]"), "wind", "unknown key"),
+    (
+        "unknown-key-in-table",
+        _edit("dt = 0.001", "dt = 0.001\nstep = 2"),
+        "simulation.step",
+        "unknown",
+    ),
+    (
+        "unknown-disturbance-key",
+        _edit("omega = 0.2", "omega = 0.2\nfreq = 1.0"),
+        "disturbances[0].freq",
+        "unknown",
+    ),
+    ("type-duration-string", _edit("duration = 100.0", 'duration = "100"'), "duration", "number"),
+    ("type-seed-float", _edit("seed = 0", "seed = 1.5"), "seed", "integer"),
+    ("type-saturate", _edit("saturate = false", 'saturate = "no"'), "actuators.saturate", "true"),
+    ("type-table", "sensors = 3\n" + _edit("[sensors]\naccel_noise_variance = 0.0231\n", ""), "sensors", "table"),
+    (
+        "type-vector-element",
+        _edit("position = [1.0, 1.0, 1.0]", 'position = [1.0, "a", 1.0]'),
+        "initial.position[1]",
+        "number",
+    ),
+    (
+        "vector-length",
+        _edit("position = [1.0, 1.0, 1.0]", "position = [1.0, 1.0]"),
+        "initial.position",
+        "3",
+    ),
+    (
+        "amplitude-length",
+        _edit("amplitude = [10.0, 10.0, 10.0]", "amplitude = [10.0, 10.0, 10.0, 1.0]"),
+        "disturbances[0].amplitude",
+        "3",
+    ),
+    ("nan", _edit("yaw = 0.1", "yaw = nan"), "initial.yaw", "finite"),
+    ("inf", _edit("omega = 0.2", "omega = inf"), "disturbances[0].omega", "finite"),
+    ("duration-zero", _edit("duration = 100.0", "duration = 0.0"), "duration", "> 0"),
+    ("duration-negative", _edit("duration = 100.0", "duration = -5.0"), "duration", "> 0"),
+    ("dt-zero", _edit("dt = 0.001", "dt = 0.0"), "simulation.dt", "> 0"),
+    (
+        "rate-zero",
+        _edit("control_rate = 1000.0", "control_rate = 0.0"),
+        "simulation.control_rate",
+        "> 0",
+    ),
+    (
+        "rate-above-1/dt",
+        _edit("control_rate = 1000.0", "control_rate = 2000.0"),
+        "simulation.control_rate",
+        "1/dt",
+    ),
+    (
+        "rate-bad-string",
+        _edit("control_rate = 1000.0", 'control_rate = "fast"'),
+        "simulation.control_rate",
+        "continuous",
+    ),
+    (
+        "dt-not-dividing-duration",
+        _edit("duration = 100.0", "duration = 100.0005"),
+        "simulation.dt",
+        "whole steps",
+    ),
+    (
+        "dt-not-dividing-period",
+        _edit("control_rate = 1000.0", "control_rate = 300.0"),
+        "simulation.control_rate",
+        "whole number",
+    ),
+    (
+        "unknown-controller",
+        _edit('"hinf", "afc_hinf"', '"hinf", "lqr"'),
+        "controllers.names[1]",
+        "lqr",
+    ),
+    ("empty-controllers", _edit('["hinf", "afc_hinf"]', "[]"), "controllers.names", "non-empty"),
+    ("unknown-plant", _edit('plant = "full"', 'plant = "truth"'), "model.plant", "design"),
+    ("unknown-rotor", _edit('rotor = "bemt"', 'rotor = "cfd"'), "model.rotor", "printed"),
+    (
+        "unknown-gains",
+        _edit('gains = "paper"', 'gains = "mine"'),
+        "controllers.gains",
+        "synthesized",
+    ),
+    (
+        "unknown-disturbance-type",
+        _edit('type = "force_sine"', 'type = "gust"'),
+        "disturbances[0].type",
+        "force_step",
+    ),
+    ("sine-without-omega", _edit("omega = 0.2\n", ""), "disturbances[0].omega", "required"),
+    (
+        "omega-on-step",
+        _edit('type = "force_sine"', 'type = "force_step"'),
+        "disturbances[0].omega",
+        "sines only",
+    ),
+    (
+        "unknown-frame",
+        _edit("omega = 0.2", 'omega = 0.2\nframe = "wind"'),
+        "disturbances[0].frame",
+        "inertial",
+    ),
+    (
+        "moment-inertial-frame",
+        _edit('type = "force_sine"', 'type = "moment_sine"\nframe = "inertial"'),
+        "disturbances[0].frame",
+        "body",
+    ),
+    (
+        "end-before-start",
+        _edit("start = 20.0", "start = 20.0\nend = 10.0"),
+        "disturbances[0].end",
+        "later",
+    ),
+    (
+        "negative-noise",
+        _edit("accel_noise_variance = 0.0231", "accel_noise_variance = -1.0"),
+        "sensors.accel_noise_variance",
+        ">= 0",
+    ),
+    (
+        "helicopter-missing-file",
+        _edit('helicopter = "paper"', 'helicopter = "nowhere.toml"'),
+        "model.helicopter",
+        "cannot read",
+    ),
+    (
+        "helicopter-invalid-file",
+        _edit('helicopter = "paper"', 'helicopter = "bad_heli.toml"'),
+        "model.helicopter",
+        "body.m",
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("text", "field", "word"), [c[1:] for c in INVALID], ids=[c[0] for c in INVALID]
+)
+def test_invalid_scenario_exit_2_one_line_nothing_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str | None, word: str
+) -> None:
+    (tmp_path / "bad_heli.toml").write_text(_bad_helicopter())
+    path = tmp_path / "scenario.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    rc = main(["run", str(path), "--out", str(out), "--no-progress"])
+    captured = capsys.readouterr()
+    assert rc == 2
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    msg = lines[0]
+    assert str(path) in msg
+    if field is not None:
+        assert f"field '{field}'" in msg, msg
+    assert word in msg, msg
+    assert "Traceback" not in captured.err
+    assert not out.exists()
+
+
+def _bad_helicopter() -> str:
+    from importlib import resources
+
+    text = resources.files("heliafc").joinpath("data/paper.toml").read_text()
+    return text.replace("m = 9.5 ", "m = -9.5 ", 1)
+
+
+def test_bad_helicopter_fixture_really_is_bad() -> None:
+    assert "m = -9.5 " in _bad_helicopter()
+
+
+def test_not_a_file_or_shipped_name(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rc = main(["run", "exp99", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "exp99" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run"],
+        ["run", "exp1"],
+        ["run", "exp1", "--out", "x", "--duration", "-1"],
+        ["run", "exp1", "--out", "x", "--rotor", "cfd"],
+        ["reproduce", "--out", "x", "--rotor", "cfd"],
+        ["nosuchcommand"],
+    ],
+)
+def test_bad_options_exit_2_one_line(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
+    rc = main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert len(err) == 1, err
+
+
+def test_duration_override_revalidated(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rc = main(["run", "exp1", "--out", str(tmp_path / "o"), "--duration", "1.0005"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "simulation.dt" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_valid_example_parses_with_values(tmp_path: Path) -> None:
+    path = tmp_path / "s.toml"
+    path.write_text(VALID)
+    s = load_scenario(path)
+    assert s.name == "exp3-sine-force"
+    assert s.control_rate == 1000.0 and s.dt == 0.001 and s.duration == 100.0
+    assert s.controllers == ("hinf", "afc_hinf")
+    (d,) = s.disturbances
+    assert d.kind == "force_sine" and d.amplitude == (10.0, 10.0, 10.0) and d.omega == 0.2
+    assert d.frame == "inertial" and math.isinf(d.end)
+    cfg = s.sim_config("afc_hinf")
+    assert cfg.controller == "afc_hinf" and cfg.disturbances == s.disturbances
+    assert cfg.accel_noise_variance == 0.0231 and cfg.seed == 0
+
+
+def test_defaults_are_the_issue_example(tmp_path: Path) -> None:
+    path = tmp_path / "minimal.toml"
+    path.write_text("")
+    s = load_scenario(path)
+    assert s.name == "minimal"
+    ref = Scenario(name="minimal", source=str(path))
+    assert s == ref
+    assert s.initial_position == (1.0, 1.0, 1.0) and s.initial_yaw == 0.1
+    assert s.accel_noise_variance == 0.0231 and s.rotor == "bemt" and not s.saturate
+
+
+def test_continuous_and_integer_values(tmp_path: Path) -> None:
+    path = tmp_path / "c.toml"
+    path.write_text('duration = 2\n[simulation]\ndt = 0.002\ncontrol_rate = "continuous"\n')
+    s = load_scenario(path)
+    assert s.control_rate is None and s.duration == 2.0
+    assert s.sim_config("hinf").control_rate is None
+
+
+def test_relative_helicopter_path_resolved_against_scenario(tmp_path: Path) -> None:
+    from importlib import resources
+
+    (tmp_path / "h.toml").write_text(
+        resources.files("heliafc").joinpath("data/paper.toml").read_text()
+    )
+    sub = tmp_path / "elsewhere"
+    sub.mkdir()
+    (sub / "s.toml").write_text('[model]\nhelicopter = "../h.toml"\n')
+    s = load_scenario(sub / "s.toml")
+    assert Path(s.helicopter) == (tmp_path / "h.toml").resolve()
+    assert s.load_helicopter().body.m == 9.5
+
+
+def test_round_trip_to_dict() -> None:
+    for name in list_scenarios():
+        s = load_scenario(name)
+        assert parse_scenario(s.to_dict(), s.source) == s
+
+
+def test_error_is_one_line_value_error() -> None:
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario({"duration": -1.0}, "x.toml")
+    assert str(info.value) == "x.toml: field 'duration': must be a number > 0, got -1.0"
+
+
+SHIPPED = [
+    "exp1",
+    "exp2",
+    "exp3",
+    "exp4",
+    "exp5",
+    "exp2-sat",
+    "exp3-sat",
+    "exp4-sat",
+    "exp5-sat",
+]
+
+
+def test_shipped_list() -> None:
+    assert sorted(list_scenarios()) == sorted(SHIPPED)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_scenarios_match_table_2(name: str) -> None:
+    s = load_scenario(name)
+    assert s.duration == 100.0 and s.dt == 0.001 and s.control_rate == 1000.0
+    assert s.initial_position == (1.0, 1.0, 1.0) and s.initial_yaw == 0.1
+    assert s.reference_position == (0.0, 0.0, 0.0) and s.reference_yaw == 0.0
+    assert s.accel_noise_variance == 0.0231 and s.gains == "paper"
+    sat = name.endswith("-sat")
+    assert s.saturate is sat
+    assert s.controllers == (("afc_hinf",) if sat else ("hinf", "afc_hinf"))
+
+
+def _sum_at(s: Scenario, t: float) -> tuple[float, ...]:
+    """Sum of the scenario's disturbances at time t (force or moment), by hand."""
+    total = [0.0, 0.0, 0.0]
+    for d in s.disturbances:
+        if d.start <= t < d.end:
+            k = math.sin(d.omega * t + d.phase) if d.kind.endswith("sine") else 1.0
+            for i in range(3):
+                total[i] += k * d.amplitude[i]
+    return tuple(total)
+
+
+def test_eq70_and_73_steps() -> None:
+    for name, amp, kind in (("exp2", 50.0, "force_step"), ("exp4", 5.0, "moment_step")):
+        s = load_scenario(name)
+        assert {d.kind for d in s.disturbances} == {kind}
+        assert _sum_at(s, 10.0) == (0.0, 0.0, 0.0)
+        assert _sum_at(s, 30.0) == (amp, 0.0, 0.0)
+        assert _sum_at(s, 50.0) == (amp, amp, 0.0)
+        assert _sum_at(s, 70.0) == (amp, amp, amp)
+
+
+def test_eq71_and_74_sines() -> None:
+    for name, amp, w, kind in (
+        ("exp3", 10.0, 0.2, "force_sine"),
+        ("exp5", 4.0, 0.5, "moment_sine"),
+    ):
+        s = load_scenario(name)
+        (d,) = s.disturbances
+        assert d.kind == kind and d.start == 20.0 and d.omega == w
+        assert _sum_at(s, 19.9) == (0.0, 0.0, 0.0)
+        v = amp * math.sin(w * 30.0)
+        assert _sum_at(s, 30.0) == pytest.approx((v, v, v))
+    assert load_scenario("exp1").disturbances == ()
