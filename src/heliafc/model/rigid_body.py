@@ -1,0 +1,60 @@
+"""Rigid-body kinematics: quaternions, rotation matrices, Euler angles (Eq. 1, 15).
+
+Conventions: NED inertial frame, body x nose / y right / z down, the unit
+quaternion q = [q0, q1, q2, q3] maps body to inertial coordinates
+(v_NED = R(q) v_body), Euler angles ZYX (psi, theta, phi).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["euler_from_rot", "euler_to_quat", "quat_derivative", "quat_to_rot"]
+
+
+@njit(cache=True)
+def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
+    """Rotation matrix R (body -> NED) of the unit quaternion ``q``, written into ``R``."""
+    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    R[0, 0] = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
+    R[0, 1] = 2.0 * (q1 * q2 - q0 * q3)
+    R[0, 2] = 2.0 * (q1 * q3 + q0 * q2)
+    R[1, 0] = 2.0 * (q1 * q2 + q0 * q3)
+    R[1, 1] = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
+    R[1, 2] = 2.0 * (q2 * q3 - q0 * q1)
+    R[2, 0] = 2.0 * (q1 * q3 - q0 * q2)
+    R[2, 1] = 2.0 * (q2 * q3 + q0 * q1)
+    R[2, 2] = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+
+
+@njit(cache=True)
+def euler_from_rot(R: np.ndarray) -> tuple[float, float, float]:
+    """ZYX Euler angles (phi, theta, psi), rad, of a rotation matrix."""
+    s = -R[2, 0]
+    s = min(1.0, max(-1.0, s))
+    return math.atan2(R[2, 1], R[2, 2]), math.asin(s), math.atan2(R[1, 0], R[0, 0])
+
+
+@njit(cache=True)
+def euler_to_quat(phi: float, theta: float, psi: float, q: np.ndarray) -> None:
+    """Unit quaternion of ZYX Euler angles, written into ``q``."""
+    cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
+    cp, sp = math.cos(0.5 * theta), math.sin(0.5 * theta)
+    cy, sy = math.cos(0.5 * psi), math.sin(0.5 * psi)
+    q[0] = cr * cp * cy + sr * sp * sy
+    q[1] = sr * cp * cy - cr * sp * sy
+    q[2] = cr * sp * cy + sr * cp * sy
+    q[3] = cr * cp * sy - sr * sp * cy
+
+
+@njit(cache=True)
+def quat_derivative(q: np.ndarray, w: np.ndarray, dq: np.ndarray) -> None:
+    """q' = q (x) [0, w] / 2, the quaternion form of R' = R w^ (Eq. 1)."""
+    p, qq, r = w[0], w[1], w[2]
+    dq[0] = 0.5 * (-q[1] * p - q[2] * qq - q[3] * r)
+    dq[1] = 0.5 * (q[0] * p + q[2] * r - q[3] * qq)
+    dq[2] = 0.5 * (q[0] * qq + q[3] * p - q[1] * r)
+    dq[3] = 0.5 * (q[0] * r + q[1] * qq - q[2] * p)

@@ -1,0 +1,108 @@
+"""Hover trim of the truth and design models."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import root
+
+from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.layout import P_G, P_M, pack_params
+from heliafc.model.plant import (
+    ROTOR_BEMT,
+    ROTOR_LINEAR,
+    ROTOR_PRINTED,
+    design_loads,
+    rotor_loads,
+    truth_wrench,
+)
+from heliafc.model.rigid_body import euler_to_quat, quat_to_rot
+from heliafc.params import Helicopter
+
+__all__ = ["Trim", "hover_trim", "rotor_code"]
+
+_ROTOR_CODES = {"bemt": ROTOR_BEMT, "printed": ROTOR_PRINTED, "linear": ROTOR_LINEAR}
+
+
+def rotor_code(rotor: str) -> int:
+    """Kernel code of a rotor model name."""
+    try:
+        return _ROTOR_CODES[rotor]
+    except KeyError:
+        raise ValueError(f"unknown rotor model {rotor!r} (allowed: bemt, printed, linear)") from None
+
+
+@dataclass(frozen=True)
+class Trim:
+    """Hover trim: inputs (a1s, b1s, theta_M, theta_T) in rad, roll and pitch in rad,
+    rotor loads (N, N m) and the largest force (N) and moment (N m) residuals."""
+
+    inputs: tuple[float, float, float, float]
+    phi: float
+    theta: float
+    T_M: float
+    Q_M: float
+    T_T: float
+    Q_T: float
+    force_residual: float
+    moment_residual: float
+
+
+def _hover_residual(P: np.ndarray, rotor: int, z: np.ndarray, psi: float) -> np.ndarray:
+    u = np.ascontiguousarray(z[:4])
+    q = np.zeros(4)
+    R = np.zeros((3, 3))
+    euler_to_quat(float(z[4]), float(z[5]), psi, q)
+    quat_to_rot(q, R)
+    TM, QM, TT, QT = rotor_loads(P, rotor, u, np.zeros(3), np.zeros(3))
+    w = np.zeros(6)
+    truth_wrench(P, u, TM, QM, TT, QT, w)
+    weight_body = R.T @ np.array([0.0, 0.0, P[P_M] * P[P_G]])
+    return np.concatenate([w[:3] + weight_body, w[3:]])
+
+
+def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: float = 0.0) -> Trim:
+    """Inputs and attitude that hold the helicopter at rest.
+
+    ``plant="design"``: the design model (12), (30) hovers level with
+    T_M^s = m g and L^s = M^s = N^s = 0, inverted by Eq. (31).
+    ``plant="full"``: the truth model (3), (6)-(10) with the chosen rotor
+    model; the six force and moment balances are solved for (a1s, b1s,
+    theta_M, theta_T, phi, theta) by Powell's hybrid method.
+    """
+    P = pack_params(h)
+    mg = P[P_M] * P[P_G]
+    u = np.zeros(4)
+    inverse_aero(P, mg, 0.0, 0.0, 0.0, u)
+    if plant == "design":
+        loads = np.zeros(4)
+        design_loads(P, u, loads)
+        res_f = abs(loads[0] - mg)
+        res_m = float(np.max(np.abs(loads[1:])))
+        QM = h.simplified_aero.S_QM1 * u[2] + h.simplified_aero.S_QM2
+        QT = h.simplified_aero.S_QT1 * u[3] + h.simplified_aero.S_QT2
+        TT = h.simplified_aero.S_TT1 * u[3] + h.simplified_aero.S_TT2
+        return Trim(tuple(u), 0.0, 0.0, loads[0], QM, TT, QT, res_f, res_m)  # type: ignore[arg-type]
+    if plant != "full":
+        raise ValueError(f"unknown plant {plant!r} (allowed: full, design)")
+    code = rotor_code(rotor)
+    z0 = np.concatenate([u, [0.0, 0.0]])
+    if code == ROTOR_BEMT:
+        z0[2] = 0.1  # the consistent BEMT needs about 0.1 rad (NOTES item 3)
+    sol = root(lambda z: _hover_residual(P, code, z, psi), z0, method="hybr", tol=1e-14)
+    z = sol.x
+    r = _hover_residual(P, code, z, psi)
+    zu = np.ascontiguousarray(z[:4])
+    TM, QM, TT, QT = rotor_loads(P, code, zu, np.zeros(3), np.zeros(3))
+    return Trim(
+        (float(z[0]), float(z[1]), float(z[2]), float(z[3])),
+        float(z[4]),
+        float(z[5]),
+        TM,
+        QM,
+        TT,
+        QT,
+        float(np.max(np.abs(r[:3]))),
+        float(np.max(np.abs(r[3:]))),
+    )

@@ -1,0 +1,73 @@
+"""Configuration of one closed-loop run."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from heliafc.model.disturbance import DisturbanceSpec
+
+__all__ = ["CONTROLLERS", "PLANTS", "ROTORS", "SimConfig"]
+
+CONTROLLERS = ("trim", "hinf", "afc_hinf")
+PLANTS = ("full", "design")
+ROTORS = ("bemt", "printed", "linear")
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything that defines one closed-loop run, besides the helicopter.
+
+    Parameters
+    ----------
+    controller : {"trim", "hinf", "afc_hinf"}
+        ``trim``: hover trim held open loop plus a PD attitude hold (a test
+        placeholder); ``hinf``: Eq. (19) + (31) with v = K x; ``afc_hinf``:
+        v = K x + v~ (Eq. 59).
+    plant : {"full", "design"}
+        ``full``: truth model Eq. (1)-(10); ``design``: the simplified model
+        Eq. (12), (30) (no delta_F), on which the feedback linearization is exact.
+    rotor : {"bemt", "printed", "linear"}
+        Rotor aerodynamics of the truth model (ignored for ``plant="design"``).
+    duration : float
+        Simulated time, s.
+    dt : float
+        RK4 step, s.
+    control_rate : float or None
+        Controller sample rate, Hz (zero-order hold); ``None``: continuous
+        (controller evaluated at every RK4 stage, its states integrated with
+        the plant's).
+    initial_position, initial_yaw
+        m (NED), rad. The vehicle starts level, at rest, with trimmed thrust.
+    reference_position, reference_yaw
+        Constant set-point, m and rad.
+    disturbances
+        Force and moment disturbances, Eq. (70)-(74).
+    accel_noise_variance : float
+        Variance of the additive Gaussian noise on each measured linear
+        ((m/s^2)^2) and angular ((rad/s^2)^2) acceleration, per sample.
+    seed : int
+        Seed of the noise generator.
+    saturate : bool
+        Apply the input limits of Eq. (75).
+    gains : {"paper", "synthesized"}
+        H-infinity gains: Eq. (66)-(67) or the project's LMI solution.
+    record_every : int
+        Keep every k-th step in the time series; 0 keeps none (metrics only).
+    """
+
+    controller: str = "afc_hinf"
+    plant: str = "full"
+    rotor: str = "bemt"
+    duration: float = 100.0
+    dt: float = 1e-3
+    control_rate: float | None = 1000.0
+    initial_position: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    initial_yaw: float = 0.1
+    reference_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    reference_yaw: float = 0.0
+    disturbances: tuple[DisturbanceSpec, ...] = field(default_factory=tuple)
+    accel_noise_variance: float = 0.0231
+    seed: int = 0
+    saturate: bool = False
+    gains: str = "paper"
+    record_every: int = 1

@@ -1,0 +1,362 @@
+"""The compiled closed loop: RK4 plant, sampled or continuous controller, AFC, metrics.
+
+One call simulates one run. Everything it needs comes in as flat arrays and
+scalars (see :func:`heliafc.sim.simulate.simulate`, which builds them), so the
+same function runs compiled (numba) or as plain Python (``NUMBA_DISABLE_JIT=1``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from heliafc.control.estimate import estimate_disturbance
+from heliafc.control.feedback_linearization import wrap_angle
+from heliafc.control.law import CTRL_AFC, control_output
+from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO
+from heliafc.model.plant import plant_rhs
+from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
+
+__all__ = [
+    "M_E_POS",
+    "N_METRICS",
+    "ST_ATTITUDE",
+    "ST_NONFINITE",
+    "ST_OK",
+    "ST_POSITION",
+    "ST_SINGULAR",
+    "run_kernel",
+]
+
+# Exit status codes of a run.
+ST_OK, ST_NONFINITE, ST_POSITION, ST_ATTITUDE, ST_SINGULAR = 0, 1, 2, 3, 4
+POSITION_LIMIT = 1000.0  # m
+ATTITUDE_LIMIT = math.radians(85.0)  # rad, |roll| and |pitch|
+
+# Layout of the metrics vector.
+M_E_POS, M_E_YAW, M_COUNT, M_MAX_ROLL, M_MAX_PITCH = 0, 1, 2, 3, 4
+M_UMIN, M_UMAX, M_FINAL_POS, M_FINAL_YAW = 5, 9, 13, 14
+N_METRICS = 15
+
+
+@njit(cache=True)
+def _saturate(P: np.ndarray, saturate: bool, u_cmd: np.ndarray, u: np.ndarray) -> None:
+    for i in range(4):
+        v = u_cmd[i]
+        if saturate:
+            v = min(max(v, P[P_LIM_LO + i]), P[P_LIM_HI + i])  # Eq. (75)
+        u[i] = v
+
+
+@njit(cache=True)
+def _affine(A: np.ndarray, z: np.ndarray, Bm: np.ndarray, d: np.ndarray, out: np.ndarray) -> None:
+    """out = A z + Bm d."""
+    for i in range(A.shape[0]):
+        s = 0.0
+        for j in range(A.shape[1]):
+            s += A[i, j] * z[j]
+        for j in range(Bm.shape[1]):
+            s += Bm[i, j] * d[j]
+        out[i] = s
+
+
+@njit(cache=True)
+def _matvec(C: np.ndarray, z: np.ndarray, out: np.ndarray) -> None:
+    for i in range(C.shape[0]):
+        s = 0.0
+        for j in range(C.shape[1]):
+            s += C[i, j] * z[j]
+        out[i] = s
+
+
+@njit(cache=True)
+def _closed_loop_rhs(
+    t: float,
+    X: np.ndarray,
+    noise: np.ndarray,
+    P: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    ctrl_kind: int,
+    saturate: bool,
+    ref: np.ndarray,
+    dist: np.ndarray,
+    K1: np.ndarray,
+    K2: np.ndarray,
+    u_trim: np.ndarray,
+    Azp: np.ndarray,
+    Bzp: np.ndarray,
+    Czp: np.ndarray,
+    Azy: np.ndarray,
+    Bzy: np.ndarray,
+    Czy: np.ndarray,
+    ws: np.ndarray,
+    R: np.ndarray,
+    B44: np.ndarray,
+    W45: np.ndarray,
+    u_cmd: np.ndarray,
+    u: np.ndarray,
+    acc: np.ndarray,
+    dX: np.ndarray,
+) -> bool:
+    """Continuous mode: derivative of [plant (13), T_M, T_M', z_pos, z_yaw]."""
+    nzp = Azp.shape[0]
+    x = X[0:N_STATE]
+    zp = X[N_STATE + 2 : N_STATE + 2 + nzp]
+    zy = X[N_STATE + 2 + nzp :]
+    quat_to_rot(x[6:10], R)
+    phi, theta, psi = euler_from_rot(R)
+    vt = ws[40:44]
+    vt[:] = 0.0
+    if ctrl_kind == CTRL_AFC:
+        _matvec(Czp, zp, vt[0:3])  # v~1
+        _matvec(Czy, zy, vt[3:4])  # v~2
+    ok, TMdd = control_output(
+        P, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
+        ref, K1, K2, u_trim, ws[0:26], B44, W45, u_cmd,
+    )  # fmt: skip
+    if not ok:
+        return False
+    _saturate(P, saturate, u_cmd, u)
+    plant_rhs(t, x, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, dX[0:N_STATE], acc)
+    for i in range(6):
+        acc[i] += noise[i]
+    dX[N_STATE] = X[N_STATE + 1]
+    dX[N_STATE + 1] = TMdd
+    if ctrl_kind == CTRL_AFC:
+        delta = ws[70:77]
+        estimate_disturbance(P, acc, R, phi, theta, x[10:13], X[N_STATE], u, ws[77:81], delta)
+        _affine(Azp, zp, Bzp, delta[0:6], dX[N_STATE + 2 : N_STATE + 2 + nzp])
+        _affine(Azy, zy, Bzy, delta[6:7], dX[N_STATE + 2 + nzp :])
+    else:
+        dX[N_STATE + 2 :] = 0.0
+    return True
+
+
+@njit(cache=True)
+def _update_metrics(
+    x: np.ndarray, ref: np.ndarray, R: np.ndarray, u: np.ndarray, metrics: np.ndarray
+) -> None:
+    phi, theta, psi = euler_from_rot(R)
+    ep = math.sqrt((x[0] - ref[0]) ** 2 + (x[1] - ref[1]) ** 2 + (x[2] - ref[2]) ** 2)
+    ey = abs(wrap_angle(psi - ref[3]))
+    metrics[M_E_POS] += ep  # Eq. (72), summed; divided by the count at the end
+    metrics[M_E_YAW] += ey
+    metrics[M_COUNT] += 1.0
+    metrics[M_MAX_ROLL] = max(metrics[M_MAX_ROLL], abs(phi))
+    metrics[M_MAX_PITCH] = max(metrics[M_MAX_PITCH], abs(theta))
+    for i in range(4):
+        metrics[M_UMIN + i] = min(metrics[M_UMIN + i], u[i])
+        metrics[M_UMAX + i] = max(metrics[M_UMAX + i], u[i])
+    metrics[M_FINAL_POS] = ep
+    metrics[M_FINAL_YAW] = ey
+
+
+@njit(cache=True)
+def _check(x: np.ndarray, R: np.ndarray) -> int:
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return ST_NONFINITE
+    if abs(x[0]) > POSITION_LIMIT or abs(x[1]) > POSITION_LIMIT or abs(x[2]) > POSITION_LIMIT:
+        return ST_POSITION
+    quat_to_rot(x[6:10], R)
+    phi, theta, _ = euler_from_rot(R)
+    if abs(phi) >= ATTITUDE_LIMIT or abs(theta) >= ATTITUDE_LIMIT:
+        return ST_ATTITUDE
+    return ST_OK
+
+
+@njit(cache=True)
+def _normalize_quat(x: np.ndarray) -> None:
+    n = math.sqrt(x[6] ** 2 + x[7] ** 2 + x[8] ** 2 + x[9] ** 2)
+    if n > 0.0:
+        for i in range(6, 10):
+            x[i] /= n
+
+
+@njit(cache=True)
+def run_kernel(
+    P: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    ctrl_kind: int,
+    saturate: bool,
+    continuous: bool,
+    dt: float,
+    n_steps: int,
+    steps_per_sample: int,
+    x0: np.ndarray,
+    TM0: float,
+    u0: np.ndarray,
+    ref: np.ndarray,
+    dist: np.ndarray,
+    noise: np.ndarray,
+    K1: np.ndarray,
+    K2: np.ndarray,
+    u_trim: np.ndarray,
+    Azp: np.ndarray,
+    Bzp: np.ndarray,
+    Czp: np.ndarray,
+    Phip: np.ndarray,
+    Gamp: np.ndarray,
+    Azy: np.ndarray,
+    Bzy: np.ndarray,
+    Czy: np.ndarray,
+    Phiy: np.ndarray,
+    Gamy: np.ndarray,
+    record_every: int,
+    out_t: np.ndarray,
+    out_x: np.ndarray,
+    out_u: np.ndarray,
+    out_acc: np.ndarray,
+    metrics: np.ndarray,
+) -> tuple[int, float, int]:
+    """Simulate one closed-loop run; returns (status, time of the end, rows recorded).
+
+    Sampled mode (``continuous=False``): every ``steps_per_sample`` RK4 steps
+    the controller measures the accelerations (plant right-hand side at the
+    held inputs plus ``noise[k]``), updates the AFC prefilter (exact ZOH,
+    ``Phi``/``Gam``) and its T_M, T_M' states, and sets new inputs held until
+    the next sample. Continuous mode: the controller is evaluated at every RK4
+    stage and its states are integrated with the plant's; ``noise[k]`` is held
+    over the stages of step k.
+    """
+    nzp = Azp.shape[0]
+    nzy = Azy.shape[0]
+    nX = N_STATE + 2 + nzp + nzy
+    X = np.zeros(nX)
+    X[0:N_STATE] = x0
+    X[N_STATE] = TM0
+    k1 = np.zeros(nX)
+    k2 = np.zeros(nX)
+    k3 = np.zeros(nX)
+    k4 = np.zeros(nX)
+    Xs = np.zeros(nX)
+    ws = np.zeros(96)
+    R = np.zeros((3, 3))
+    B44 = np.zeros((4, 4))
+    W45 = np.zeros((4, 5))
+    u_cmd = np.zeros(4)
+    u = u0.copy()
+    u_stage = np.zeros(4)  # inputs at the inner RK4 stages (continuous mode)
+    acc = np.zeros(6)
+    acc_meas = np.zeros(6)
+    delta = np.zeros(7)
+    vt = np.zeros(4)
+    ztmp = np.zeros(max(nzp, nzy) + 1)
+    zero6 = np.zeros(6)
+    for i in range(4):
+        metrics[M_UMIN + i] = math.inf
+        metrics[M_UMAX + i] = -math.inf
+    n_rec = 0
+    status = ST_OK
+    t = 0.0
+    for k in range(n_steps + 1):
+        t = k * dt
+        # --- controller -----------------------------------------------------
+        if continuous:
+            nz = noise[k] if k < noise.shape[0] else zero6
+            ok = _closed_loop_rhs(
+                t, X, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist, K1, K2,
+                u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u, acc, k1,
+            )  # fmt: skip
+            if not ok:
+                status = ST_SINGULAR
+                break
+            for i in range(6):
+                acc_meas[i] = acc[i]
+        elif k % steps_per_sample == 0 and k < n_steps:
+            x = X[0:N_STATE]
+            plant_rhs(t, x, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, k1[0:N_STATE], acc)
+            s = k // steps_per_sample
+            for i in range(6):
+                acc_meas[i] = acc[i] + noise[s, i]
+            phi, theta, psi = euler_from_rot(R)
+            vt[:] = 0.0
+            if ctrl_kind == CTRL_AFC:
+                estimate_disturbance(P, acc_meas, R, phi, theta, x[10:13], X[N_STATE], u,
+                                     ws[77:81], delta)  # fmt: skip
+                zp = X[N_STATE + 2 : N_STATE + 2 + nzp]
+                zy = X[N_STATE + 2 + nzp :]
+                _matvec(Czp, zp, vt[0:3])
+                _matvec(Czy, zy, vt[3:4])
+                _affine(Phip, zp, Gamp, delta[0:6], ztmp[0:nzp])  # exact ZOH update
+                zp[:] = ztmp[0:nzp]
+                _affine(Phiy, zy, Gamy, delta[6:7], ztmp[0:nzy])
+                zy[:] = ztmp[0:nzy]
+            ok, TMdd = control_output(
+                P, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
+                ref, K1, K2, u_trim, ws[0:26], B44, W45, u_cmd,
+            )  # fmt: skip
+            if not ok:
+                status = ST_SINGULAR
+                break
+            _saturate(P, saturate, u_cmd, u)
+            h = steps_per_sample * dt
+            X[N_STATE] += X[N_STATE + 1] * h + 0.5 * TMdd * h * h  # T_M'' held over the sample
+            X[N_STATE + 1] += TMdd * h
+        # --- record and metrics ---------------------------------------------
+        quat_to_rot(X[6:10], R)
+        _update_metrics(X, ref, R, u, metrics)
+        if record_every > 0 and k % record_every == 0:
+            out_t[n_rec] = t
+            out_x[n_rec, :] = X[0:N_STATE]
+            out_u[n_rec, :] = u
+            out_acc[n_rec, :] = acc_meas
+            n_rec += 1
+        if k == n_steps:
+            break
+        # --- RK4 step -------------------------------------------------------
+        if continuous:
+            nz = noise[k] if k < noise.shape[0] else zero6
+            for i in range(nX):
+                Xs[i] = X[i] + 0.5 * dt * k1[i]
+            ok2 = _closed_loop_rhs(
+                t + 0.5 * dt, Xs, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k2,
+            )  # fmt: skip
+            for i in range(nX):
+                Xs[i] = X[i] + 0.5 * dt * k2[i]
+            ok3 = _closed_loop_rhs(
+                t + 0.5 * dt, Xs, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k3,
+            )  # fmt: skip
+            for i in range(nX):
+                Xs[i] = X[i] + dt * k3[i]
+            ok4 = _closed_loop_rhs(
+                t + dt, Xs, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k4,
+            )  # fmt: skip
+            if not (ok2 and ok3 and ok4):
+                status = ST_SINGULAR
+                break
+            for i in range(nX):
+                X[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        else:
+            x = X[0:N_STATE]
+            plant_rhs(t, x, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, k1[0:N_STATE], acc)
+            for i in range(N_STATE):
+                Xs[i] = x[i] + 0.5 * dt * k1[i]
+            plant_rhs(t + 0.5 * dt, Xs[0:N_STATE], u, P, plant_kind, rotor_kind, dist,
+                      ws[44:70], R, k2[0:N_STATE], acc)  # fmt: skip
+            for i in range(N_STATE):
+                Xs[i] = x[i] + 0.5 * dt * k2[i]
+            plant_rhs(t + 0.5 * dt, Xs[0:N_STATE], u, P, plant_kind, rotor_kind, dist,
+                      ws[44:70], R, k3[0:N_STATE], acc)  # fmt: skip
+            for i in range(N_STATE):
+                Xs[i] = x[i] + dt * k3[i]
+            plant_rhs(t + dt, Xs[0:N_STATE], u, P, plant_kind, rotor_kind, dist,
+                      ws[44:70], R, k4[0:N_STATE], acc)  # fmt: skip
+            for i in range(N_STATE):
+                x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        _normalize_quat(X)
+        status = _check(X[0:N_STATE], R)
+        if status != ST_OK:
+            t = (k + 1) * dt
+            break
+    if metrics[M_COUNT] > 0:
+        metrics[M_E_POS] /= metrics[M_COUNT]
+        metrics[M_E_YAW] /= metrics[M_COUNT]
+    return status, t, n_rec

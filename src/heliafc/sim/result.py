@@ -1,0 +1,141 @@
+"""Results of a closed-loop run: status, time series, metrics (Eq. 72)."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from heliafc.params import INPUT_NAMES
+from heliafc.sim.config import SimConfig
+
+__all__ = ["ExitReason", "Result", "Status"]
+
+
+class Status(enum.Enum):
+    """How a run ended, as reported in summaries."""
+
+    OK = "ok"
+    DIVERGED = "diverged"
+
+
+class ExitReason(enum.IntEnum):
+    """Every way a run can end; codes shared with the compiled kernel."""
+
+    COMPLETED = 0
+    NONFINITE = 1
+    POSITION_ENVELOPE = 2
+    ATTITUDE_ENVELOPE = 3
+    SINGULAR_CONTROL = 4
+
+    @property
+    def description(self) -> str:
+        """Human-readable reason ('' for a completed run)."""
+        return _DESCRIPTIONS[self]
+
+
+_DESCRIPTIONS = {
+    ExitReason.COMPLETED: "",
+    ExitReason.NONFINITE: "state became NaN or inf",
+    ExitReason.POSITION_ENVELOPE: "left the envelope: |position| > 1 km",
+    ExitReason.ATTITUDE_ENVELOPE: "left the envelope: |roll| or |pitch| >= 85 deg",
+    ExitReason.SINGULAR_CONTROL: "feedback linearization singular (B of Eq. 19 not invertible)",
+}
+
+
+def euler_from_quaternions(q: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (phi, theta, psi), rad, of quaternions ``q`` (N, 4)."""
+    q0, q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    phi = np.arctan2(2.0 * (q2 * q3 + q0 * q1), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
+    theta = np.arcsin(np.clip(-2.0 * (q1 * q3 - q0 * q2), -1.0, 1.0))
+    psi = np.arctan2(2.0 * (q1 * q2 + q0 * q3), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
+    return np.column_stack([phi, theta, psi])
+
+
+@dataclass(frozen=True)
+class Result:
+    """One closed-loop run.
+
+    Attributes
+    ----------
+    config : SimConfig
+    status : Status
+    exit : ExitReason
+    t_end : float
+        Time the run ended, s (the duration when completed).
+    t : ndarray (N,)
+        Recorded times, s.
+    state : ndarray (N, 13)
+        [x, y, z (NED, m), vx, vy, vz (m/s), q0..q3, p, q, r (rad/s)].
+    inputs : ndarray (N, 4)
+        Applied (a1s, b1s, theta_M, theta_T), rad.
+    reference : ndarray (N, 4)
+        [x_d, y_d, z_d, psi_d].
+    accel_measured : ndarray (N, 6)
+        Measured linear (NED, m/s^2) and angular (rad/s^2) accelerations.
+    metrics : dict
+        E_position_m, E_yaw_rad (Eq. 72 over every step of the run),
+        final_position_error_m, final_yaw_error_rad, max_abs_roll_rad,
+        max_abs_pitch_rad, inputs_min, inputs_max (dicts by input name).
+    """
+
+    config: SimConfig
+    status: Status
+    exit: ExitReason
+    t_end: float
+    t: np.ndarray
+    state: np.ndarray
+    inputs: np.ndarray
+    reference: np.ndarray
+    accel_measured: np.ndarray
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def reason(self) -> str:
+        """Why the run stopped early ('' when it completed)."""
+        return self.exit.description
+
+    @property
+    def euler(self) -> np.ndarray:
+        """(N, 3) ZYX Euler angles [phi, theta, psi], rad."""
+        return euler_from_quaternions(self.state[:, 6:10])
+
+    @property
+    def position_error(self) -> np.ndarray:
+        """(N, 3) position error p - p_d, m."""
+        return self.state[:, 0:3] - self.reference[:, 0:3]
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready status and metrics."""
+        out: dict[str, Any] = {"status": self.status.value}
+        if self.status is Status.DIVERGED:
+            out["reason"] = self.reason
+            out["time"] = self.t_end
+        out.update(self.metrics)
+        return out
+
+    def to_dict_of_arrays(self) -> dict[str, np.ndarray]:
+        """Named time series (for NPZ files and data frames)."""
+        e = self.euler
+        cols: dict[str, np.ndarray] = {"t": self.t}
+        for i, n in enumerate(("x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3")):
+            cols[n] = self.state[:, i]
+        for i, n in enumerate(("p", "q", "r")):
+            cols[n] = self.state[:, 10 + i]
+        for i, n in enumerate(("phi", "theta", "psi")):
+            cols[n] = e[:, i]
+        for i, n in enumerate(INPUT_NAMES):
+            cols[n] = self.inputs[:, i]
+        for i, n in enumerate(("x_d", "y_d", "z_d", "psi_d")):
+            cols[n] = self.reference[:, i]
+        for i, n in enumerate(("ax", "ay", "az", "alpha_x", "alpha_y", "alpha_z")):
+            cols[n] = self.accel_measured[:, i]
+        return cols
+
+    def to_dataframe(self) -> Any:
+        """The time series as a pandas DataFrame (pandas must be installed)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.to_dict_of_arrays())

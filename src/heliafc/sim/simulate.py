@@ -1,0 +1,183 @@
+"""``simulate``: build the flat inputs of the compiled loop, run it, wrap the result."""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.disturbance import pack_disturbances
+from heliafc.model.layout import N_STATE, P_G, P_M, pack_params
+from heliafc.model.plant import DESIGN, FULL
+from heliafc.model.rigid_body import euler_to_quat
+from heliafc.model.trim import hover_trim, rotor_code
+from heliafc.params import INPUT_NAMES, Helicopter
+from heliafc.sim.config import CONTROLLERS, PLANTS, SimConfig
+from heliafc.sim.kernel import (
+    M_E_POS, M_E_YAW, M_FINAL_POS, M_FINAL_YAW, M_MAX_PITCH, M_MAX_ROLL, M_UMAX, M_UMIN,
+    N_METRICS, run_kernel,
+)  # fmt: skip
+from heliafc.sim.result import ExitReason, Result, Status
+
+__all__ = ["ControllerArrays", "controller_arrays", "simulate", "steps"]
+
+_EMPTY2 = np.zeros((0, 0))
+
+
+def steps(config: SimConfig) -> tuple[int, int]:
+    """(number of RK4 steps, steps per controller sample); 0 per sample when continuous.
+
+    Raises ValueError when the duration or the control period is not a whole
+    number of steps.
+    """
+    if not (config.dt > 0.0 and config.duration > 0.0):
+        raise ValueError("dt and duration must be > 0")
+    n = round(config.duration / config.dt)
+    if abs(n * config.dt - config.duration) > 1e-9 * config.duration:
+        raise ValueError(f"dt = {config.dt} does not divide duration = {config.duration}")
+    if config.control_rate is None:
+        return n, 0
+    if not config.control_rate > 0.0:
+        raise ValueError("control_rate must be > 0")
+    per = 1.0 / (config.control_rate * config.dt)
+    sps = round(per)
+    if sps < 1 or abs(sps - per) > 1e-9 * per:
+        raise ValueError(
+            f"control period 1/{config.control_rate} s is not a whole number of steps dt = {config.dt}"
+        )
+    return n, sps
+
+
+class ControllerArrays:
+    """Gains and AFC prefilter matrices of one controller, as kernel arrays."""
+
+    def __init__(self, K1: np.ndarray, K2: np.ndarray, pos: tuple[np.ndarray, ...],
+                 yaw: tuple[np.ndarray, ...]) -> None:  # fmt: skip
+        self.K1 = np.ascontiguousarray(K1, dtype=float)
+        self.K2 = np.ascontiguousarray(np.reshape(K2, (1, 2)), dtype=float)
+        self.pos = tuple(np.ascontiguousarray(a, dtype=float) for a in pos)
+        self.yaw = tuple(np.ascontiguousarray(a, dtype=float) for a in yaw)
+
+
+@lru_cache(maxsize=16)
+def controller_arrays(controller: str, gains: str, sample_period: float | None) -> ControllerArrays:
+    """Gains (Eq. 66-67 or synthesized) and AFC matrices (Eq. 68 + yaw prefilter).
+
+    The AFC system is z' = Az z + Bz Delta, v~ = Cz z; for a sampled
+    controller its exact zero-order-hold discretization (Phi, Gamma) over one
+    sample period is used.
+    """
+    from heliafc.control import afc
+    from heliafc.control import gains as paper_gains
+
+    if gains == "paper":
+        K1, K2 = paper_gains.PAPER_K1, paper_gains.PAPER_K2
+    elif gains == "synthesized":
+        from heliafc.control import hinf
+
+        K1 = hinf.synthesize(hinf.position_channel()).K
+        K2 = hinf.synthesize(hinf.yaw_channel()).K
+    else:
+        raise ValueError(f"unknown gains {gains!r} (allowed: paper, synthesized)")
+    systems = []
+    for sys_ in (afc.paper_afc_position(K1), afc.paper_afc_yaw(K2)):
+        if sample_period is None:
+            Phi, Gam = _EMPTY2, _EMPTY2
+        else:
+            Phi, Gam = afc.discretize(sys_, sample_period)
+        systems.append((sys_.Az, sys_.Bz, sys_.Cz, Phi, Gam))
+    if controller != "afc_hinf":
+        systems = [(_EMPTY2, np.zeros((0, 6)), np.zeros((3, 0)), _EMPTY2, np.zeros((0, 6))),
+                   (_EMPTY2, np.zeros((0, 1)), np.zeros((1, 0)), _EMPTY2, np.zeros((0, 1)))]  # fmt: skip
+    return ControllerArrays(K1, K2, systems[0], systems[1])
+
+
+def simulate(helicopter: Helicopter, config: SimConfig) -> Result:
+    """Simulate one closed-loop run.
+
+    Parameters
+    ----------
+    helicopter : Helicopter
+        Parameters (Table 1, Sec. V, Eq. 75).
+    config : SimConfig
+        The run: controller, plant, rotor model, step, rate, scenario.
+
+    Returns
+    -------
+    Result
+        Never raises for a run that diverges: ``status`` says so, with the
+        reason and the time.
+    """
+    if config.controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {config.controller!r} (allowed: {CONTROLLERS})")
+    if config.plant not in PLANTS:
+        raise ValueError(f"unknown plant {config.plant!r} (allowed: {PLANTS})")
+    n_steps, sps = steps(config)
+    continuous = sps == 0
+    P = pack_params(helicopter)
+    plant_kind = DESIGN if config.plant == "design" else FULL
+    rotor_kind = rotor_code(config.rotor)
+    ctrl_kind = CONTROLLERS.index(config.controller)
+
+    x0 = np.zeros(N_STATE)
+    x0[0:3] = config.initial_position
+    euler_to_quat(0.0, 0.0, config.initial_yaw, x0[6:10])
+    mg = P[P_M] * P[P_G]
+    u0 = np.zeros(4)
+    inverse_aero(P, mg, 0.0, 0.0, 0.0, u0)  # design-model hover inputs
+    if config.controller == "trim":
+        u_trim = np.array(hover_trim(helicopter, config.plant, config.rotor).inputs)
+        u0 = u_trim.copy()
+    else:
+        u_trim = u0.copy()
+    ref = np.zeros(18)
+    ref[0:3] = config.reference_position
+    ref[3] = config.reference_yaw
+
+    period = None if continuous else sps * config.dt
+    ca = controller_arrays(config.controller, config.gains, period)
+    n_noise = n_steps + 1 if continuous else (n_steps + sps - 1) // sps
+    rng = np.random.default_rng(config.seed)
+    noise = rng.normal(0.0, math.sqrt(config.accel_noise_variance), size=(n_noise, 6))
+
+    rec = config.record_every
+    n_rec = n_steps // rec + 1 if rec > 0 else 0
+    out_t = np.zeros(n_rec)
+    out_x = np.zeros((n_rec, N_STATE))
+    out_u = np.zeros((n_rec, 4))
+    out_acc = np.zeros((n_rec, 6))
+    metrics = np.zeros(N_METRICS)
+    status, t_end, n_done = run_kernel(
+        P, plant_kind, rotor_kind, ctrl_kind, config.saturate, continuous, config.dt, n_steps,
+        max(sps, 1), x0, mg, u0, ref, pack_disturbances(config.disturbances), noise,
+        ca.K1, ca.K2, u_trim, *ca.pos, *ca.yaw, rec, out_t, out_x, out_u, out_acc, metrics,
+    )  # fmt: skip
+    exit_reason = ExitReason(status)
+    ref_rows = np.tile(ref[0:4], (n_done, 1))
+    return Result(
+        config=config,
+        status=Status.OK if exit_reason is ExitReason.COMPLETED else Status.DIVERGED,
+        exit=exit_reason,
+        t_end=float(t_end),
+        t=out_t[:n_done],
+        state=out_x[:n_done],
+        inputs=out_u[:n_done],
+        reference=ref_rows,
+        accel_measured=out_acc[:n_done],
+        metrics=_metrics_dict(metrics),
+    )
+
+
+def _metrics_dict(m: np.ndarray) -> dict[str, object]:
+    return {
+        "E_position_m": float(m[M_E_POS]),
+        "E_yaw_rad": float(m[M_E_YAW]),
+        "final_position_error_m": float(m[M_FINAL_POS]),
+        "final_yaw_error_rad": float(m[M_FINAL_YAW]),
+        "max_abs_roll_rad": float(m[M_MAX_ROLL]),
+        "max_abs_pitch_rad": float(m[M_MAX_PITCH]),
+        "inputs_min": {n: float(m[M_UMIN + i]) for i, n in enumerate(INPUT_NAMES)},
+        "inputs_max": {n: float(m[M_UMAX + i]) for i, n in enumerate(INPUT_NAMES)},
+    }
