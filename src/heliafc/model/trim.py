@@ -30,7 +30,9 @@ def rotor_code(rotor: str) -> int:
     try:
         return _ROTOR_CODES[rotor]
     except KeyError:
-        raise ValueError(f"unknown rotor model {rotor!r} (allowed: bemt, printed, linear)") from None
+        raise ValueError(
+            f"unknown rotor model {rotor!r} (allowed: bemt, printed, linear)"
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -78,12 +80,13 @@ def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: flo
     if plant == "design":
         loads = np.zeros(4)
         design_loads(P, u, loads)
-        res_f = abs(loads[0] - mg)
+        res_f = float(abs(loads[0] - mg))
         res_m = float(np.max(np.abs(loads[1:])))
         QM = h.simplified_aero.S_QM1 * u[2] + h.simplified_aero.S_QM2
         QT = h.simplified_aero.S_QT1 * u[3] + h.simplified_aero.S_QT2
         TT = h.simplified_aero.S_TT1 * u[3] + h.simplified_aero.S_TT2
-        return Trim(tuple(u), 0.0, 0.0, loads[0], QM, TT, QT, res_f, res_m)  # type: ignore[arg-type]
+        inputs = (float(u[0]), float(u[1]), float(u[2]), float(u[3]))
+        return Trim(inputs, 0.0, 0.0, float(loads[0]), QM, TT, QT, res_f, res_m)
     if plant != "full":
         raise ValueError(f"unknown plant {plant!r} (allowed: full, design)")
     code = rotor_code(rotor)

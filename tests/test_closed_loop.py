@@ -1,0 +1,195 @@
+"""Closed loop: exact linearization on the design model, disturbance estimate, rejection,
+divergence status, compiled against plain Python."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from heliafc.control.estimate import estimate_disturbance
+from heliafc.control.gains import PAPER_K1_AXIS, PAPER_K2
+from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.disturbance import DisturbanceSpec, pack_disturbances
+from heliafc.model.layout import pack_params
+from heliafc.model.plant import DESIGN, ROTOR_LINEAR, plant_rhs
+from heliafc.model.rigid_body import euler_from_rot, euler_to_quat
+from heliafc.params import load_helicopter
+from heliafc.sim import ExitReason, SimConfig, Status, simulate
+
+H = load_helicopter("paper")
+P = pack_params(H)
+K1 = PAPER_K1_AXIS[0]
+K2 = PAPER_K2[0]
+
+QUIET = dict(plant="design", accel_noise_variance=0.0)
+
+
+def _linear_reference(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """e1(t) per axis and e2(t) of e1'''' = K1 x, e2'' = K2 x by the matrix exponential."""
+    A4 = np.diag(np.ones(3), 1)
+    A4[3, :] = K1
+    A2 = np.array([[0.0, 1.0], K2])
+    e1 = np.array([(expm(A4 * ti) @ [1.0, 0, 0, 0])[0] for ti in t])
+    e2 = np.array([(expm(A2 * ti) @ [0.1, 0])[0] for ti in t])
+    return e1, e2
+
+
+@pytest.mark.parametrize(("rate", "tol"), [(None, 1e-6), (1000.0, 5e-3)])
+def test_feedback_linearization_is_exact_on_design_model(rate: float | None, tol: float) -> None:
+    cfg = SimConfig(controller="hinf", duration=20.0, control_rate=rate, **QUIET)
+    r = simulate(H, cfg)
+    assert r.status is Status.OK
+    idx = np.arange(0, r.t.size, 50)
+    e1, e2 = _linear_reference(r.t[idx])
+    err_pos = np.abs(r.state[idx, 0:3] - e1[:, None]).max()
+    err_yaw = np.abs(r.euler[idx, 2] - e2).max()
+    assert err_pos < tol and err_yaw < tol, (err_pos, err_yaw)
+
+
+def test_disturbance_estimate_recovers_injected_disturbances() -> None:
+    """Eq. (62) on the design plant: Delta1 = F/m (inertial force), Delta2 and Delta3 the
+    moment mapped by Eq. (23)/(34)."""
+    rng = np.random.default_rng(7)
+    work = np.zeros(32)
+    R = np.zeros((3, 3))
+    xdot = np.zeros(13)
+    acc = np.zeros(6)
+    delta = np.zeros(7)
+    for _ in range(10):
+        x = np.zeros(13)
+        x[3:6] = rng.normal(0, 1, 3)
+        e = rng.uniform([-0.5, -0.5, -3], [0.5, 0.5, 3])
+        euler_to_quat(*e, x[6:10])
+        x[10:13] = rng.normal(0, 0.5, 3)
+        u = np.zeros(4)
+        TM = rng.uniform(60, 120)
+        inverse_aero(P, TM, *rng.normal(0, 1, 3), u)
+        F = rng.normal(0, 20, 3)
+        Fb = rng.normal(0, 5, 3)
+        Mb = rng.normal(0, 2, 3)
+        dist = pack_disturbances(
+            [
+                DisturbanceSpec("force_step", 0.0, tuple(F)),
+                DisturbanceSpec("force_sine", 0.0, tuple(Fb), omega=0.5, frame="body"),
+                DisturbanceSpec("moment_step", 0.0, tuple(Mb)),
+            ]
+        )
+        t = 1.3
+        plant_rhs(t, x, u, P, DESIGN, ROTOR_LINEAR, dist, work, R, xdot, acc)
+        phi, theta, _ = euler_from_rot(R)
+        estimate_disturbance(P, acc, R, phi, theta, x[10:13], TM, u, np.zeros(4), delta)
+        m = H.body.m
+        force = F + R @ (Fb * np.sin(0.5 * t))
+        assert np.allclose(delta[0:3], force / m, atol=1e-6)
+        dw = Mb / np.array([H.body.Ixx, H.body.Iyy, H.body.Izz])
+        S = np.array([[0, 1, 0], [-1, 0, 0], [0, 0, 0]])
+        assert np.allclose(delta[3:6], -(TM / m) * R @ S @ dw, atol=1e-6)  # Eq. (23)
+        sec = 1 / np.cos(theta)
+        assert delta[6] == pytest.approx(
+            np.sin(phi) * sec * dw[1] + np.cos(phi) * sec * dw[2], abs=1e-6
+        )
+
+
+def _steady(controller: str, dist: DisturbanceSpec) -> tuple[np.ndarray, float]:
+    cfg = SimConfig(controller=controller, duration=40.0, disturbances=(dist,), **QUIET)
+    r = simulate(H, cfg)
+    assert r.status is Status.OK
+    late = r.t >= 30.0
+    e_pos = r.position_error[late]
+    e_yaw = r.euler[late, 2]
+    assert np.ptp(e_pos, axis=0).max() < 1e-4  # settled
+    return e_pos[-1], float(e_yaw[-1])
+
+
+def test_afc_rejects_constant_force_and_hinf_leaves_dc_error() -> None:
+    F = 20.0
+    dist = DisturbanceSpec("force_step", 0.0, (F, 0.0, 0.0))
+    e_afc, y_afc = _steady("afc_hinf", dist)
+    assert np.abs(e_afc).max() < 1e-4 and abs(y_afc) < 1e-4
+    e_hinf, _ = _steady("hinf", dist)
+    # DC gain of (32) under v = K1 x: e1 = (k3 / k1) Delta1, Delta1 = F / m (NOTES item 17)
+    assert e_hinf[0] == pytest.approx(K1[2] / K1[0] * F / H.body.m, rel=1e-4)
+    assert np.abs(e_hinf[1:]).max() < 1e-6
+
+
+def test_afc_rejects_constant_moment_and_hinf_leaves_dc_error() -> None:
+    Mx = 2.0
+    dist = DisturbanceSpec("moment_step", 0.0, (Mx, 0.0, 0.0))
+    e_afc, y_afc = _steady("afc_hinf", dist)
+    assert np.abs(e_afc).max() < 1e-4 and abs(y_afc) < 1e-4
+    e_hinf, _ = _steady("hinf", dist)
+    # level hover, R = I: Delta2 = -(T/m) S I^-1 M = (0, g Mx / Ixx, 0); e1 = -Delta2 / k1
+    delta2_y = H.g * Mx / H.body.Ixx
+    assert e_hinf[1] == pytest.approx(-delta2_y / K1[0], rel=1e-4)
+    Mz = 0.5
+    _, y_hinf = _steady("hinf", DisturbanceSpec("moment_step", 0.0, (0.0, 0.0, Mz)))
+    # yaw: e2 = -Delta3 / k1 with Delta3 = Mz / Izz
+    assert y_hinf == pytest.approx(-(Mz / H.body.Izz) / K2[0], rel=1e-4)
+    _, y_afc = _steady("afc_hinf", DisturbanceSpec("moment_step", 0.0, (0.0, 0.0, Mz)))
+    assert abs(y_afc) < 1e-4
+
+
+def test_divergence_is_a_status_not_an_exception() -> None:
+    cfg = SimConfig(
+        controller="hinf",
+        duration=10.0,
+        disturbances=(DisturbanceSpec("moment_step", 1.0, (400.0, 0.0, 0.0)),),
+        saturate=True,
+    )
+    r = simulate(H, cfg)
+    assert r.status is Status.DIVERGED
+    assert r.exit in (ExitReason.ATTITUDE_ENVELOPE, ExitReason.POSITION_ENVELOPE)
+    assert 1.0 < r.t_end < 10.0
+    assert r.t[-1] <= r.t_end
+    s = r.summary()
+    assert s["status"] == "diverged" and s["reason"] and s["time"] == r.t_end
+    json.dumps(s)
+
+
+def test_same_seed_same_run_other_seed_differs() -> None:
+    cfg = SimConfig(controller="afc_hinf", duration=2.0, record_every=0)
+    a, b = simulate(H, cfg).metrics, simulate(H, cfg).metrics
+    c = simulate(H, replace(cfg, seed=1)).metrics
+    assert a == b
+    assert a["E_position_m"] != c["E_position_m"]
+
+
+_SCRIPT = """
+import sys, numpy as np
+from heliafc.params import load_helicopter
+from heliafc.sim import SimConfig, simulate
+from heliafc.model.disturbance import DisturbanceSpec
+H = load_helicopter("paper")
+out = {}
+for i, (rate, plant) in enumerate([(1000.0, "full"), (None, "full"), (500.0, "design")]):
+    cfg = SimConfig(controller="afc_hinf", plant=plant, rotor="bemt", duration=1.0,
+                    control_rate=rate, saturate=(i == 0), disturbances=(
+                        DisturbanceSpec("force_sine", 0.2, (10.0, 10.0, 10.0), omega=0.2),
+                        DisturbanceSpec("moment_step", 0.5, (1.0, 0.0, 0.5))))
+    r = simulate(H, cfg)
+    out[f"s{i}"] = r.state
+    out[f"u{i}"] = r.inputs
+np.savez(sys.argv[1], **out)
+"""
+
+
+@pytest.mark.slow
+def test_compiled_and_plain_python_paths_agree(tmp_path) -> None:
+    results = {}
+    for jit in ("0", "1"):
+        env = dict(os.environ, NUMBA_DISABLE_JIT="1" if jit == "1" else "0")
+        path = tmp_path / f"run{jit}.npz"
+        subprocess.run([sys.executable, "-c", _SCRIPT, str(path)], check=True, env=env)
+        results[jit] = np.load(path)
+    for key in results["0"].files:
+        a, b = results["0"][key], results["1"][key]
+        assert a.shape == b.shape
+        scale = np.maximum(np.abs(a), 1.0)
+        assert np.max(np.abs(a - b) / scale) < 1e-12, key
