@@ -65,7 +65,12 @@ def _edit(old: str, new: str) -> str:
 INVALID = [
     ("toml-syntax", VALID.replace("seed = 0", "seed = = 0"), None, "invalid TOML"),
     ("unknown-top-key", "colour = 1\n" + VALID, "colour", "unknown key"),
-    ("unknown-table", _edit("[sensors]", "[wind]\nspeed = 1.0\n\n[sensors]"), "wind", "unknown key"),
+    (
+        "unknown-table",
+        _edit("[sensors]", "[wind]\nspeed = 1.0\n\n[sensors]"),
+        "wind",
+        "unknown key",
+    ),
     (
         "unknown-key-in-table",
         _edit("dt = 0.001", "dt = 0.001\nstep = 2"),
@@ -81,7 +86,12 @@ INVALID = [
     ("type-duration-string", _edit("duration = 100.0", 'duration = "100"'), "duration", "number"),
     ("type-seed-float", _edit("seed = 0", "seed = 1.5"), "seed", "integer"),
     ("type-saturate", _edit("saturate = false", 'saturate = "no"'), "actuators.saturate", "true"),
-    ("type-table", "sensors = 3\n" + _edit("[sensors]\naccel_noise_variance = 0.0231\n", ""), "sensors", "table"),
+    (
+        "type-table",
+        "sensors = 3\n" + _edit("[sensors]\naccel_noise_variance = 0.0231\n", ""),
+        "sensors",
+        "table",
+    ),
     (
         "type-vector-element",
         _edit("position = [1.0, 1.0, 1.0]", 'position = [1.0, "a", 1.0]'),

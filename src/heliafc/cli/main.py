@@ -127,6 +127,7 @@ def _print_summary(summary: dict[str, Any], out: Path) -> None:
             _fmt(m["max_abs_pitch_rad"], 3),
         )
     console = Console()
+    console.width = max(console.width, 110)
     console.print(table)
     console.print(
         f"wrote {out}/summary.json, timeseries.npz, response.png, inputs.png, manifest.json"
@@ -147,9 +148,16 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
     )
     from rich.console import Console
+    from rich.table import Table
 
+    table = Table(title="Claims of the paper's text (details: report.md)")
+    for col in ("rotor", "claim", "verdict"):
+        table.add_column(col)
+    for c in result["claims"]:
+        table.add_row(c["rotor"], c["claim"], c["verdict"])
     console = Console()
-    console.print(result["tables_md"])
+    console.width = max(console.width, 110)
+    console.print(table)
     console.print(f"wrote {out}/tables.md, tables.json, report.md and figures per rotor model")
     return EXIT_OK
 

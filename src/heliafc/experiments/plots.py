@@ -65,6 +65,7 @@ def save_figure(fig: Figure, path: str | Path) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             fig.savefig(fh, format="png", dpi=110)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -145,3 +146,9 @@ def inputs_figure(
     if title:
         fig.suptitle(title)
     save_figure(fig, path)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

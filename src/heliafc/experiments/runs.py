@@ -148,6 +148,7 @@ def _atomic(path: Path, write: Any, binary: bool = False) -> None:
     try:
         with os.fdopen(fd, "wb" if binary else "w") as fh:
             write(fh)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -301,3 +302,9 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
         for ctrl in scenario.controllers:
             traces.append(simulate_controller(scenario, ctrl, heli))
     return write_run_files(scenario, traces, out_dir, heli)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
