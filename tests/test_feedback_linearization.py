@@ -73,8 +73,24 @@ def _flow(euler0: np.ndarray, w0: np.ndarray, T0: float, Td: float, Tdd: float, 
 
     h = 2e-3
     ts = np.array([-2 * h, -h, 0.0, h, 2 * h])
-    fwd = solve_ivp(rhs, (0, 2 * h), np.concatenate([q0, w0]), t_eval=ts[2:], rtol=1e-13, atol=1e-15, method="DOP853")
-    bwd = solve_ivp(rhs, (0, -2 * h), np.concatenate([q0, w0]), t_eval=[0.0, -h, -2 * h], rtol=1e-13, atol=1e-15, method="DOP853")
+    fwd = solve_ivp(
+        rhs,
+        (0, 2 * h),
+        np.concatenate([q0, w0]),
+        t_eval=ts[2:],
+        rtol=1e-13,
+        atol=1e-15,
+        method="DOP853",
+    )
+    bwd = solve_ivp(
+        rhs,
+        (0, -2 * h),
+        np.concatenate([q0, w0]),
+        t_eval=[0.0, -h, -2 * h],
+        rtol=1e-13,
+        atol=1e-15,
+        method="DOP853",
+    )
     states = [bwd.y[:, 2], bwd.y[:, 1], fwd.y[:, 0], fwd.y[:, 1], fwd.y[:, 2]]
     acc, psi = [], []
     R = np.zeros((3, 3))

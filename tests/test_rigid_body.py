@@ -36,8 +36,12 @@ def _integrate(x0: np.ndarray, dt: float, n: int) -> tuple[np.ndarray, list[np.n
     for k in range(n):
         t = k * dt
         plant_rhs(t, x, u, P, DESIGN, ROTOR_LINEAR, dist, work, R, ks[0], acc)
-        plant_rhs(t + dt / 2, x + dt / 2 * ks[0], u, P, DESIGN, ROTOR_LINEAR, dist, work, R, ks[1], acc)
-        plant_rhs(t + dt / 2, x + dt / 2 * ks[1], u, P, DESIGN, ROTOR_LINEAR, dist, work, R, ks[2], acc)
+        plant_rhs(
+            t + dt / 2, x + dt / 2 * ks[0], u, P, DESIGN, ROTOR_LINEAR, dist, work, R, ks[1], acc
+        )
+        plant_rhs(
+            t + dt / 2, x + dt / 2 * ks[1], u, P, DESIGN, ROTOR_LINEAR, dist, work, R, ks[2], acc
+        )
         plant_rhs(t + dt, x + dt * ks[2], u, P, DESIGN, ROTOR_LINEAR, dist, work, R, ks[3], acc)
         x = x + dt / 6 * (ks[0] + 2 * ks[1] + 2 * ks[2] + ks[3])
         x[6:10] /= np.linalg.norm(x[6:10])
@@ -102,6 +106,7 @@ def test_euler_roundtrip() -> None:
 def test_kernel_rk4_is_fourth_order() -> None:
     """Hold the first control sample for the whole run: the kernel then integrates an
     autonomous ODE, and halving dt must divide the error by about 16."""
+
     def final(dt: float) -> np.ndarray:
         cfg = SimConfig(
             controller="trim", plant="full", rotor="bemt", duration=2.0, dt=dt,

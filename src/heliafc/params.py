@@ -163,11 +163,7 @@ class Helicopter:
         new = dataclasses.replace(
             self,
             **top,
-            **{
-                g: dataclasses.replace(getattr(self, g), **ch)
-                for g, ch in groups.items()
-                if ch
-            },
+            **{g: dataclasses.replace(getattr(self, g), **ch) for g, ch in groups.items() if ch},
         )
         _validate(new, self.source)
         return new
@@ -206,7 +202,9 @@ def _table(src: str, data: dict[str, Any], key: str) -> dict[str, Any]:
     return t
 
 
-def _build(src: str, cls: type, table: dict[str, Any], prefix: str, defaults: dict[str, Any]) -> Any:
+def _build(
+    src: str, cls: type, table: dict[str, Any], prefix: str, defaults: dict[str, Any]
+) -> Any:
     allowed = _names(cls)
     unknown = sorted(set(table) - allowed)
     if unknown:
@@ -222,10 +220,7 @@ def _build(src: str, cls: type, table: dict[str, Any], prefix: str, defaults: di
         else:
             raise ParameterError(f"{src}: missing field '{prefix}.{f.name}'")
         if cls is InputLimits:
-            if (
-                not isinstance(raw, list | tuple)
-                or len(raw) != 2
-            ):
+            if not isinstance(raw, list | tuple) or len(raw) != 2:
                 raise ParameterError(
                     f"{src}: field '{prefix}.{f.name}' must be [lower, upper], got {raw!r}"
                 )
@@ -259,9 +254,7 @@ def _validate(h: Helicopter, src: str) -> None:
     for n in INPUT_NAMES:
         lo, hi = getattr(h.limits, n)
         if not lo < hi:
-            raise ParameterError(
-                f"{src}: field 'limits.{n}' needs lower < upper, got [{lo}, {hi}]"
-            )
+            raise ParameterError(f"{src}: field 'limits.{n}' needs lower < upper, got [{lo}, {hi}]")
     s = h.simplified_aero
     if s.S_TM1 == 0.0 or s.S_L1 == 0.0 or s.S_M1 == 0.0 or s.S_N2 * s.S_TT1 == 0.0:
         raise ParameterError(

@@ -6,9 +6,22 @@ import numpy as np
 from numba import njit
 
 from heliafc.model.layout import (
-    S_L1, S_L2, S_M1, S_M2, S_M3, S_N1, S_N2,
-    S_QM1, S_QM2, S_QT1, S_QT2, S_TM1, S_TM2, S_TT1, S_TT2,
-)  # fmt: skip
+    S_L1,
+    S_L2,
+    S_M1,
+    S_M2,
+    S_M3,
+    S_N1,
+    S_N2,
+    S_QM1,
+    S_QM2,
+    S_QT1,
+    S_QT2,
+    S_TM1,
+    S_TM2,
+    S_TT1,
+    S_TT2,
+)
 
 __all__ = ["inverse_aero"]
 

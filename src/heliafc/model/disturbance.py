@@ -62,7 +62,9 @@ class DisturbanceSpec:
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
-            raise ValueError(f"unknown disturbance kind {self.kind!r} (allowed: {', '.join(KINDS)})")
+            raise ValueError(
+                f"unknown disturbance kind {self.kind!r} (allowed: {', '.join(KINDS)})"
+            )
         if self.frame not in FRAMES:
             raise ValueError(f"unknown frame {self.frame!r} (allowed: {', '.join(FRAMES)})")
         if self.kind.startswith("moment") and self.frame != "body":

@@ -13,11 +13,43 @@ from numba import njit
 
 from heliafc.model.disturbance import disturbance_at
 from heliafc.model.layout import (
-    P_G, P_HM, P_HT, P_IXX, P_IYY, P_IZZ, P_LM, P_LT, P_M, P_MAIN, P_TAIL, P_YM,
-    R_A, R_B, R_C, R_CD, R_KFLAP, R_OMEGA, R_R0, R_R1, R_RHO,
-    S_L1, S_L2, S_M1, S_M2, S_M3, S_N1, S_N2,
-    S_QM1, S_QM2, S_QT1, S_QT2, S_TM1, S_TM2, S_TT1, S_TT2,
-)  # fmt: skip
+    P_G,
+    P_HM,
+    P_HT,
+    P_IXX,
+    P_IYY,
+    P_IZZ,
+    P_LM,
+    P_LT,
+    P_M,
+    P_MAIN,
+    P_TAIL,
+    P_YM,
+    R_A,
+    R_B,
+    R_C,
+    R_CD,
+    R_KFLAP,
+    R_OMEGA,
+    R_R0,
+    R_R1,
+    R_RHO,
+    S_L1,
+    S_L2,
+    S_M1,
+    S_M2,
+    S_M3,
+    S_N1,
+    S_N2,
+    S_QM1,
+    S_QM2,
+    S_QT1,
+    S_QT2,
+    S_TM1,
+    S_TM2,
+    S_TT1,
+    S_TT2,
+)
 from heliafc.model.rigid_body import quat_derivative, quat_to_rot
 from heliafc.model.rotor import rotor_thrust_torque
 

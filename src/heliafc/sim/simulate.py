@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -16,9 +17,17 @@ from heliafc.model.trim import hover_trim, rotor_code
 from heliafc.params import INPUT_NAMES, Helicopter
 from heliafc.sim.config import CONTROLLERS, PLANTS, SimConfig
 from heliafc.sim.kernel import (
-    M_E_POS, M_E_YAW, M_FINAL_POS, M_FINAL_YAW, M_MAX_PITCH, M_MAX_ROLL, M_UMAX, M_UMIN,
-    N_METRICS, run_kernel,
-)  # fmt: skip
+    M_E_POS,
+    M_E_YAW,
+    M_FINAL_POS,
+    M_FINAL_YAW,
+    M_MAX_PITCH,
+    M_MAX_ROLL,
+    M_UMAX,
+    M_UMIN,
+    N_METRICS,
+    run_kernel,
+)
 from heliafc.sim.result import ExitReason, Result, Status
 
 __all__ = ["ControllerArrays", "controller_arrays", "simulate", "steps"]
@@ -149,11 +158,35 @@ def simulate(helicopter: Helicopter, config: SimConfig) -> Result:
     out_u = np.zeros((n_rec, 4))
     out_acc = np.zeros((n_rec, 6))
     metrics = np.zeros(N_METRICS)
-    status, t_end, n_done = run_kernel(
-        P, plant_kind, rotor_kind, ctrl_kind, config.saturate, continuous, config.dt, n_steps,
-        max(sps, 1), x0, mg, u0, ref, pack_disturbances(config.disturbances), noise,
-        ca.K1, ca.K2, u_trim, *ca.pos, *ca.yaw, rec, out_t, out_x, out_u, out_acc, metrics,
-    )  # fmt: skip
+    kernel: Any = run_kernel  # numba dispatcher; typed by its Python signature
+    status, t_end, n_done = kernel(
+        P,
+        plant_kind,
+        rotor_kind,
+        ctrl_kind,
+        config.saturate,
+        continuous,
+        config.dt,
+        n_steps,
+        max(sps, 1),
+        x0,
+        mg,
+        u0,
+        ref,
+        pack_disturbances(config.disturbances),
+        noise,
+        ca.K1,
+        ca.K2,
+        u_trim,
+        *ca.pos,
+        *ca.yaw,
+        rec,
+        out_t,
+        out_x,
+        out_u,
+        out_acc,
+        metrics,
+    )
     exit_reason = ExitReason(status)
     ref_rows = np.tile(ref[0:4], (n_done, 1))
     return Result(
