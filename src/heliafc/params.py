@@ -160,11 +160,11 @@ class Helicopter:
                 groups["tail_rotor"][key[5:]] = value
             else:
                 raise ParameterError(f"unknown helicopter parameter '{key}'")
-        new = dataclasses.replace(
-            self,
-            **top,
-            **{g: dataclasses.replace(getattr(self, g), **ch) for g, ch in groups.items() if ch},
-        )
+        kwargs: dict[str, Any] = dict(top)
+        for g, ch in groups.items():
+            if ch:
+                kwargs[g] = dataclasses.replace(getattr(self, g), **ch)
+        new = dataclasses.replace(self, **kwargs)
         _validate(new, self.source)
         return new
 
