@@ -1,0 +1,69 @@
+"""Parameters: the shipped Table 1 data and validation of user files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from heliafc.params import ParameterError, load_helicopter, scalar_parameter_names
+
+PAPER = (Path(__file__).parents[1] / "src/heliafc/data/paper.toml").read_text()
+
+
+def test_paper_values_table1() -> None:
+    h = load_helicopter("paper")
+    assert h.body.m == 9.5 and h.body.Ixx == 0.1634 and h.body.l_T == 0.898  # Table 1
+    assert h.main_rotor.Omega == 171.1 and h.tail_rotor.R1 == 0.129  # Table 1
+    assert h.simplified_aero.S_TM1 == 1777.0 and h.simplified_aero.S_L1 == -65.0398  # Sec. V
+    assert h.limits.theta_M == (0.0, 0.23) and h.limits.a1s == (-0.26, 0.26)  # Eq. (75)
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "heli.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field"),
+    [
+        ("m = 9.5 ", "m = -1.0 ", "body.m"),
+        ("Ixx = 0.1634", "Ixx = 0.0", "body.Ixx"),
+        ("R0 = 0.196", "R0 = 0.9", "main_rotor.R0"),
+        ("R1 = 0.79 ", "R1 = nan ", "main_rotor.R1"),
+        ("theta_M = [0.0, 0.23]", "theta_M = [0.3, 0.23]", "limits.theta_M"),
+        ("b1s = [-0.26, 0.26]", "b1s = [-0.26]", "limits.b1s"),
+        ("Izz = 0.6306", "Izz = 0.6306\nmass = 3", "body.mass"),
+        ("S_TM1 = 1777.0", 'S_TM1 = "big"', "simplified_aero.S_TM1"),
+    ],
+)
+def test_invalid_values_are_refused_naming_the_field(
+    tmp_path: Path, old: str, new: str, field: str
+) -> None:
+    assert old in PAPER
+    path = _write(tmp_path, PAPER.replace(old, new, 1))
+    with pytest.raises(ParameterError) as exc:
+        load_helicopter(path)
+    msg = str(exc.value)
+    assert field in msg and str(path) in msg and "\n" not in msg
+
+
+def test_syntax_error_and_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(ParameterError, match="invalid TOML"):
+        load_helicopter(_write(tmp_path, "m = = 3"))
+    with pytest.raises(ParameterError, match="cannot read"):
+        load_helicopter(tmp_path / "nope.toml")
+
+
+def test_user_file_roundtrip_and_replace(tmp_path: Path) -> None:
+    h = load_helicopter(_write(tmp_path, PAPER.replace("m = 9.5 ", "m = 10.0 ")))
+    assert h.body.m == 10.0
+    h2 = h.replace(m=11.0, main_Omega=180.0, S_TM1=1700.0)
+    assert (h2.body.m, h2.main_rotor.Omega, h2.simplified_aero.S_TM1) == (11.0, 180.0, 1700.0)
+    with pytest.raises(ParameterError, match="unknown"):
+        h.replace(mass=3.0)
+    with pytest.raises(ParameterError, match="body.m"):
+        h.replace(m=-2.0)
+    assert "Ixx" in scalar_parameter_names() and "tail_Omega" in scalar_parameter_names()
+    assert h.replace(g=9.8).g == 9.8
