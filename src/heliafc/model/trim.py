@@ -109,3 +109,33 @@ def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: flo
         float(np.max(np.abs(r[:3]))),
         float(np.max(np.abs(r[3:]))),
     )
+
+
+def trim_table(h: Helicopter) -> str:
+    """Markdown table of the hover trim of every model (used by docs/model.md)."""
+    rows = [
+        "| model | a1s rad | b1s rad | theta_M rad | theta_T rad | phi rad | theta rad "
+        "| T_M N | Q_M N m | T_T N | residual F N | residual M N m |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for label, plant, rotor in (
+        ("design (12), (30)", "design", "linear"),
+        ("full, bemt", "full", "bemt"),
+        ("full, printed", "full", "printed"),
+        ("full, linear", "full", "linear"),
+    ):
+        t = hover_trim(h, plant, rotor)
+        vals = [*t.inputs, t.phi, t.theta]
+        rows.append(
+            f"| {label} | "
+            + " | ".join(f"{v:+.5f}" for v in vals)
+            + f" | {t.T_M:.3f} | {t.Q_M:.3f} | {t.T_T:.3f} "
+            f"| {t.force_residual:.1e} | {t.moment_residual:.1e} |"
+        )
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    from heliafc.params import load_helicopter
+
+    print(trim_table(load_helicopter("paper")))
