@@ -151,7 +151,7 @@ def test_notes_2_lmi55_is_bounded_real_lemma() -> None:
     for ch, K in ((POS, gains.PAPER_K1), (YAW, gains.PAPER_K2)):
         P, resid = bounded_real_certificate(ch, K, gamma)
         assert P is not None and resid < 0.0
-        X = gamma**2 * np.linalg.inv(2.0 * P)
+        X = np.asarray(gamma**2 * np.linalg.inv(2.0 * P), dtype=np.float64)
         W = K @ X
         As = ch.A + ch.shift * np.eye(ch.n)
         L = hinf._lmi55(As, ch.B, ch.C, ch.D, X, W, gamma)
