@@ -193,3 +193,21 @@ def test_compiled_and_plain_python_paths_agree(tmp_path) -> None:
         assert a.shape == b.shape
         scale = np.maximum(np.abs(a), 1.0)
         assert np.max(np.abs(a - b) / scale) < 1e-12, key
+
+
+def test_unknown_mass_error_gives_the_predicted_dc_error() -> None:
+    """Plant 10 % heavier than the controller believes (design plant, no noise): in steady
+    hover T_M = m_true g, so e3 = g (1 - m_true / m_c), Delta1 = -e3 and H-infinity leaves
+    e1_z = (k3 / k1) g (m_true / m_c - 1); AFC removes it."""
+    heavy = H.replace(m=H.body.m * 1.1)
+    cfg = SimConfig(controller="hinf", duration=40.0, **QUIET)
+    r = simulate(heavy, cfg, design=H)
+    assert r.status is Status.OK
+    ez = r.position_error[-1, 2]
+    assert ez == pytest.approx(K1[2] / K1[0] * H.g * 0.1, rel=1e-4)
+    r_afc = simulate(heavy, replace(cfg, controller="afc_hinf"), design=H)
+    assert abs(r_afc.position_error[-1]).max() < 1e-4
+    # the design argument defaults to the plant's own parameters
+    same = simulate(heavy, cfg, design=heavy).metrics
+    assert same == simulate(heavy, cfg).metrics
+    assert same["final_position_error_m"] < 1e-6

@@ -120,16 +120,16 @@ def test_saturated_run_respects_limits(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.skip(reason="TODO: reference E values to be recorded in docs/reproduction.md")
 def test_full_length_paper_experiment_matches_recorded(tmp_path: Path) -> None:
-    """Full 100 s exp3 (Table 3); E within 5 % of the values in docs/reproduction.md.
+    """Full 100 s exp3 and exp5 (Tables 3-4, bemt rotor, seed 0): E within 5 % of the values
+    recorded in docs/reproduction.md for this version."""
+    from heliafc.experiments.record import recorded_values
 
-    TODO: read the recorded E_position_m / E_yaw_rad of exp3 (bemt, seed 0) from
-    docs/reproduction.md once it exists, and compare with rel=0.05.
-    """
-    summary = run_scenario(load_scenario("exp3"), tmp_path, progress=False)
-    recorded: dict[str, dict[str, float]] = {}  # TODO: parsed from docs/reproduction.md
-    for ctrl, ref in recorded.items():
-        got = summary["controllers"][ctrl]
-        assert got["E_position_m"] == pytest.approx(ref["E_position_m"], rel=0.05)
-        assert got["E_yaw_rad"] == pytest.approx(ref["E_yaw_rad"], rel=0.05)
+    recorded = recorded_values(Path(__file__).parents[1] / "docs" / "reproduction.md")
+    for exp in ("exp3", "exp5"):
+        summary = run_scenario(load_scenario(exp), tmp_path / exp, progress=False)
+        for ctrl in ("hinf", "afc_hinf"):
+            ref = recorded[f"bemt/{exp}/{ctrl}"]
+            got = summary["controllers"][ctrl]
+            assert got["E_position_m"] == pytest.approx(ref["E_position_m"], rel=0.05)
+            assert got["E_yaw_rad"] == pytest.approx(ref["E_yaw_rad"], rel=0.05)

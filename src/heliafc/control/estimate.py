@@ -5,15 +5,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from heliafc._jit import jit
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
 from heliafc.model.plant import design_loads
 
 __all__ = ["estimate_disturbance"]
 
 
-@njit(cache=True)
+@jit
 def estimate_disturbance(
     P: np.ndarray,
     acc: np.ndarray,

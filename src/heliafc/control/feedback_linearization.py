@@ -10,20 +10,20 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from heliafc._jit import jit
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
 
 __all__ = ["error_states", "fl_terms", "solve4", "wrap_angle"]
 
 
-@njit(cache=True)
+@jit
 def wrap_angle(a: float) -> float:
     """Angle wrapped to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@njit(cache=True)
+@jit
 def fl_terms(
     P: np.ndarray,
     R: np.ndarray,
@@ -71,7 +71,7 @@ def fl_terms(
     B[3, 3] = cph * sec / Izz
 
 
-@njit(cache=True)
+@jit
 def solve4(B: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> bool:
     """Solve the 4x4 system ``B out = rhs`` (Eq. 19) by Gaussian elimination.
 
@@ -110,7 +110,7 @@ def solve4(B: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) ->
     return True
 
 
-@njit(cache=True)
+@jit
 def error_states(
     P: np.ndarray,
     x: np.ndarray,

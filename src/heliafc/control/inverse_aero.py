@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from heliafc._jit import jit
 from heliafc.model.layout import (
     S_L1,
     S_L2,
@@ -26,7 +26,7 @@ from heliafc.model.layout import (
 __all__ = ["inverse_aero"]
 
 
-@njit(cache=True)
+@jit
 def inverse_aero(P: np.ndarray, TM: float, L: float, M: float, N: float, u: np.ndarray) -> None:
     """Inputs (a1s, b1s, theta_M, theta_T) giving (T_M^s, L^s, M^s, N^s), Eq. (31).
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from heliafc._jit import jit
 from heliafc.control.feedback_linearization import error_states, fl_terms, solve4, wrap_angle
 from heliafc.control.inverse_aero import inverse_aero
 from heliafc.model.layout import P_IXX, P_IYY, P_IZZ, S_L1, S_M1, S_N2, S_TT1
@@ -25,7 +25,7 @@ CTRL_TRIM, CTRL_HINF, CTRL_AFC = 0, 1, 2
 _TRIM_WN, _TRIM_ZETA = 6.0, 0.8
 
 
-@njit(cache=True)
+@jit
 def control_output(
     P: np.ndarray,
     ctrl_kind: int,

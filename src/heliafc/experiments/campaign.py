@@ -317,16 +317,19 @@ def _failed_entry(reason: str) -> dict[str, Any]:
     return {"status": "failed", "reason": _one_line(reason), "t_end": None, "metrics": {}}
 
 
-def _default_run_fn() -> RunFn:
+def _default_run_fn(nominal: Helicopter) -> RunFn:
+    """``heliafc.sim.simulate`` with the controller designed on the nominal helicopter, so a
+    parameter draw is an error of the plant that the controller does not know about."""
+    import functools
     import importlib
 
-    fn: RunFn = importlib.import_module("heliafc.sim").simulate
+    fn: RunFn = functools.partial(importlib.import_module("heliafc.sim").simulate, design=nominal)
     return fn
 
 
 def _run_one(plan: _Plan, run_id: int, run_fn: RunFn | None) -> dict[str, Any]:
     """One run: every controller on the run's seed and parameter draw."""
-    fn = _default_run_fn() if run_fn is None else run_fn
+    fn = _default_run_fn(plan.helicopter) if run_fn is None else run_fn
     seed = run_seed(plan.seed, run_id)
     params = draw_parameters(plan.seed, run_id, plan.vary, dict(plan.nominal))
     record: dict[str, Any] = {"run": run_id, "seed": seed, "params": params, "controllers": {}}
@@ -724,6 +727,9 @@ def _pool_round(
             pool.shutdown(wait=True)
         else:
             _stop_pool(pool)
+            # a worker killed while writing leaves its temporary file, never a run file
+            for tmp in runs_dir.glob(".*.tmp"):
+                tmp.unlink(missing_ok=True)
 
 
 def _execute_dask(

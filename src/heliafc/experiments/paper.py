@@ -77,8 +77,9 @@ CLAIM_RULES = {
     "exp3": "E_pos(H-inf)/E_pos(AFC) >= 3 ('several times', paper 6.8) and "
     "E_yaw ratio within [0.5, 2] ('almost the same')",
     "exp5": "E_pos ratio >= 2.25 and E_yaw ratio >= 8.9 (at least half the paper's 4.5x and 17.8x)",
-    "tilt": "mean |roll| and mean |pitch| over the last 10 s of experiment 2 (all three 50 N "
-    "steps on) within [0.25, 1.0] rad for both controllers",
+    "tilt": "mean |roll| and mean |pitch| over 50-60 s of experiment 2 (the x and y 50 N steps "
+    "on, the z step not yet: a level-thrust tilt of atan(50/(m g)) = 0.49 rad per axis) within "
+    "[0.35, 0.65] rad for both controllers",
     "saturation": "each saturated AFC run (exp2-5) stays ok, its steady position error is at "
     "most 2x the unsaturated AFC run's + 0.01 m and its steady yaw error at most 2x + 0.01 rad",
 }
@@ -163,6 +164,21 @@ def steady_stats(trace: Trace, window: float, limits: tuple[np.ndarray, np.ndarr
     }
 
 
+#: Window of experiment 2 with the x and y steps of Eq. (70) on and the z step not yet, s.
+TILT_WINDOW = (50.0, 60.0)
+
+
+def tilt_stats(trace: Trace, window: tuple[float, float]) -> dict:
+    """Mean |roll| and |pitch| (rad) over ``window`` (nan when the run does not cover it)."""
+    sel = (trace.t >= window[0]) & (trace.t < window[1])
+    if trace.status != "ok" or not np.any(sel):
+        return {"tilt_abs_roll_rad": math.nan, "tilt_abs_pitch_rad": math.nan}
+    return {
+        "tilt_abs_roll_rad": float(np.mean(np.abs(trace.euler[sel, 0]))),
+        "tilt_abs_pitch_rad": float(np.mean(np.abs(trace.euler[sel, 1]))),
+    }
+
+
 def _thin(trace: Trace, points: int = 20000) -> Trace:
     stride = max(1, int(math.ceil(len(trace.t) / points)))
     if stride == 1:
@@ -192,6 +208,7 @@ def run_job(job: Job) -> tuple[Job, Trace, dict]:
     window = min(10.0, scenario.duration / 4.0)
     stats = steady_stats(trace, window, (heli.limits.lower, heli.limits.upper))
     stats["window_s"] = window
+    stats.update(tilt_stats(trace, TILT_WINDOW))
     return job, _thin(trace), stats
 
 
@@ -364,9 +381,12 @@ def check_claims(rows: list[dict], rotor: str) -> list[dict[str, Any]]:
         parts, ok = [], True
         for r in rs:
             assert r is not None
-            roll, pitch = r["steady"]["ss_abs_roll_rad"], r["steady"]["ss_abs_pitch_rad"]
-            parts.append(f"{r['controller']}: |roll| {_f(roll, 3)}, |pitch| {_f(pitch, 3)} rad")
-            ok = ok and 0.25 <= roll <= 1.0 and 0.25 <= pitch <= 1.0
+            roll, pitch = r["steady"]["tilt_abs_roll_rad"], r["steady"]["tilt_abs_pitch_rad"]
+            parts.append(
+                f"{r['controller']}: mean |roll| {_f(roll, 3)}, |pitch| {_f(pitch, 3)} rad "
+                "over 50-60 s"
+            )
+            ok = ok and 0.35 <= roll <= 0.65 and 0.35 <= pitch <= 0.65
         claims.append(_claim(text, ok, "; ".join(parts), rotor))
     text = "Figs. 11-14: with the limits (75) the inputs suffice (exp. 2-5)"
     parts, ok_all, any_missing = [], True, False

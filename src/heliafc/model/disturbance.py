@@ -19,7 +19,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from heliafc._jit import jit
 
 __all__ = ["KINDS", "DisturbanceSpec", "disturbance_at", "pack_disturbances"]
 
@@ -85,7 +86,7 @@ def pack_disturbances(specs: tuple[DisturbanceSpec, ...] | list[DisturbanceSpec]
     return table
 
 
-@njit(cache=True)
+@jit
 def disturbance_at(table: np.ndarray, t: float, out: np.ndarray) -> None:
     """Sum the disturbances at time ``t``.
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from heliafc._jit import jit
 from heliafc.model.disturbance import disturbance_at
 from heliafc.model.layout import (
     P_G,
@@ -50,7 +50,7 @@ from heliafc.model.layout import (
     S_TT1,
     S_TT2,
 )
-from heliafc.model.rigid_body import quat_derivative, quat_to_rot
+from heliafc.model.rigid_body import rot_from_quat
 from heliafc.model.rotor import rotor_thrust_torque
 
 __all__ = [
@@ -69,7 +69,7 @@ FULL, DESIGN = 0, 1
 ROTOR_BEMT, ROTOR_PRINTED, ROTOR_LINEAR = 0, 1, 2
 
 
-@njit(cache=True)
+@jit
 def _rotor(P: np.ndarray, base: int, kind: int, theta: float, vc: float) -> tuple[float, float]:
     return rotor_thrust_torque(
         kind,
@@ -86,7 +86,30 @@ def _rotor(P: np.ndarray, base: int, kind: int, theta: float, vc: float) -> tupl
     )
 
 
-@njit(cache=True)
+@jit
+def _rotor_loads(
+    P: np.ndarray, rotor_kind: int, thM: float, thT: float, vc_main: float, vc_tail: float
+) -> tuple[float, float, float, float]:
+    if rotor_kind == ROTOR_LINEAR:
+        TM = P[S_TM1] * thM + P[S_TM2]  # Eq. (30)
+        QM = P[S_QM1] * thM + P[S_QM2]
+        TT = P[S_TT1] * thT + P[S_TT2]
+        QT = P[S_QT1] * thT + P[S_QT2]
+        return TM, QM, TT, QT
+    TM, QM = _rotor(P, P_MAIN, rotor_kind, thM, vc_main)  # Eq. (7), (8)
+    TT, QT = _rotor(P, P_TAIL, rotor_kind, thT, vc_tail)
+    return TM, QM, TT, QT
+
+
+@jit
+def _hub_climb_speeds(
+    P: np.ndarray, vby: float, vbz: float, p: float, q: float, r: float
+) -> tuple[float, float]:
+    """Axial climb velocity of the main and tail hubs along their thrust directions, m/s."""
+    return -(vbz + p * P[P_YM] + q * P[P_LM]), -(vby + p * P[P_HT] - r * P[P_LT])
+
+
+@jit
 def rotor_loads(
     P: np.ndarray, rotor_kind: int, u: np.ndarray, vb: np.ndarray, w: np.ndarray
 ) -> tuple[float, float, float, float]:
@@ -97,29 +120,14 @@ def rotor_loads(
     rotation: main hub at (-l_M, y_M, -h_M) thrusting along -z, tail hub at
     (-l_T, 0, -h_T) thrusting along -y (Fig. 2).
     """
-    if rotor_kind == ROTOR_LINEAR:
-        TM = P[S_TM1] * u[2] + P[S_TM2]  # Eq. (30)
-        QM = P[S_QM1] * u[2] + P[S_QM2]
-        TT = P[S_TT1] * u[3] + P[S_TT2]
-        QT = P[S_QT1] * u[3] + P[S_QT2]
-        return TM, QM, TT, QT
-    vc_main = -(vb[2] + w[0] * P[P_YM] + w[1] * P[P_LM])
-    vc_tail = -(vb[1] + w[0] * P[P_HT] - w[2] * P[P_LT])
-    TM, QM = _rotor(P, P_MAIN, rotor_kind, u[2], vc_main)  # Eq. (7), (8)
-    TT, QT = _rotor(P, P_TAIL, rotor_kind, u[3], vc_tail)
-    return TM, QM, TT, QT
+    vc_main, vc_tail = _hub_climb_speeds(P, vb[1], vb[2], w[0], w[1], w[2])
+    return _rotor_loads(P, rotor_kind, u[2], u[3], vc_main, vc_tail)
 
 
-@njit(cache=True)
-def truth_wrench(
-    P: np.ndarray, u: np.ndarray, TM: float, QM: float, TT: float, QT: float, out: np.ndarray
-) -> None:
-    """Body force (X, Y, Z) and moment (L, M, N) of the rotors, Eq. (6) and (3).
-
-    Sign convention (docs/model.md, NOTES item 5): a positive a1s tilts the
-    disc back, a positive b1s tilts it to the left, so Y_M = -T_M sin b1s.
-    """
-    a1s, b1s = u[0], u[1]
+@jit
+def _wrench(
+    P: np.ndarray, a1s: float, b1s: float, TM: float, QM: float, TT: float, QT: float
+) -> tuple[float, float, float, float, float, float]:
     K = P[P_MAIN + R_KFLAP]
     sa, ca, sb, cb = math.sin(a1s), math.cos(a1s), math.sin(b1s), math.cos(b1s)
     XM = -TM * sa  # Eq. (6)
@@ -130,28 +138,57 @@ def truth_wrench(
     NM = -QM * ca * cb  # Eq. (6)
     YT = -TT  # Eq. (6)
     MT = -QT  # Eq. (6)
-    out[0] = XM  # Eq. (3)
-    out[1] = YM + YT
-    out[2] = ZM
-    out[3] = LM + YM * P[P_HM] + ZM * P[P_YM] + YT * P[P_HT]
-    out[4] = MM + MT - XM * P[P_HM] + ZM * P[P_LM]
-    out[5] = NM - YM * P[P_LM] - YT * P[P_LT]
+    return (
+        XM,  # Eq. (3)
+        YM + YT,
+        ZM,
+        LM + YM * P[P_HM] + ZM * P[P_YM] + YT * P[P_HT],
+        MM + MT - XM * P[P_HM] + ZM * P[P_LM],
+        NM - YM * P[P_LM] - YT * P[P_LT],
+    )
 
 
-@njit(cache=True)
-def design_loads(P: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
-    """Simplified thrust and moments (T_M^s, L^s, M^s, N^s) of Eq. (30)."""
+@jit
+def truth_wrench(
+    P: np.ndarray, u: np.ndarray, TM: float, QM: float, TT: float, QT: float, out: np.ndarray
+) -> None:
+    """Body force (X, Y, Z) and moment (L, M, N) of the rotors, Eq. (6) and (3).
+
+    Sign convention (docs/model.md, NOTES item 5): a positive a1s tilts the
+    disc back, a positive b1s tilts it to the left, so Y_M = -T_M sin b1s.
+    """
+    X, Y, Z, L, M, N = _wrench(P, u[0], u[1], TM, QM, TT, QT)
+    out[0] = X
+    out[1] = Y
+    out[2] = Z
+    out[3] = L
+    out[4] = M
+    out[5] = N
+
+
+@jit
+def _design_loads(P: np.ndarray, u: np.ndarray) -> tuple[float, float, float, float]:
     TM = P[S_TM1] * u[2] + P[S_TM2]  # Eq. (30)
     TT = P[S_TT1] * u[3] + P[S_TT2]
     QM = P[S_QM1] * u[2] + P[S_QM2]
     QT = P[S_QT1] * u[3] + P[S_QT2]
+    L = P[S_L1] * u[1] + P[S_L2] * QM
+    M = P[S_M1] * u[0] + P[S_M2] * TM + P[S_M3] * QT
+    N = P[S_N1] * QM + P[S_N2] * TT
+    return TM, L, M, N
+
+
+@jit
+def design_loads(P: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
+    """Simplified thrust and moments (T_M^s, L^s, M^s, N^s) of Eq. (30), into ``out``."""
+    TM, L, M, N = _design_loads(P, u)
     out[0] = TM
-    out[1] = P[S_L1] * u[1] + P[S_L2] * QM
-    out[2] = P[S_M1] * u[0] + P[S_M2] * TM + P[S_M3] * QT
-    out[3] = P[S_N1] * QM + P[S_N2] * TT
+    out[1] = L
+    out[2] = M
+    out[3] = N
 
 
-@njit(cache=True)
+@jit
 def plant_rhs(
     t: float,
     x: np.ndarray,
@@ -170,41 +207,39 @@ def plant_rhs(
     Truth model (``FULL``): Eq. (1) with the rotor forces and moments of
     Eq. (3), (6)-(10). Design model (``DESIGN``): Eq. (12) with the simplified
     aerodynamics (30) and no delta_F. Disturbances (Eq. 4-5, 70-74) are added
-    to both. ``work`` is scratch space of at least 16 floats.
+    to both. ``work`` is scratch space of at least 9 floats. ``x`` and ``xdot``
+    may be longer than 13 (only the plant's entries are read and written).
     """
-    quat_to_rot(x[6:10], R)
+    q0, q1, q2, q3 = x[6], x[7], x[8], x[9]
+    rot_from_quat(q0, q1, q2, q3, R)
     m = P[P_M]
     Ixx, Iyy, Izz = P[P_IXX], P[P_IYY], P[P_IZZ]
-    w = x[10:13]
-    p, q, r = w[0], w[1], w[2]
-    wrench = work[0:6]
+    p, q, r = x[10], x[11], x[12]
     if plant_kind == DESIGN:
-        design_loads(P, u, work[9:13])
-        wrench[0] = 0.0
-        wrench[1] = 0.0
-        wrench[2] = -work[9]  # Eq. (12): thrust along -z_body only
-        wrench[3] = work[10]
-        wrench[4] = work[11]
-        wrench[5] = work[12]
+        TMs, L, M, N = _design_loads(P, u)
+        X, Y, Z = 0.0, 0.0, -TMs  # Eq. (12): thrust along -z_body only
     else:
-        vb = work[6:9]
-        for i in range(3):  # body velocity R^T v
-            vb[i] = R[0, i] * x[3] + R[1, i] * x[4] + R[2, i] * x[5]
-        TM, QM, TT, QT = rotor_loads(P, rotor_kind, u, vb, w)
-        truth_wrench(P, u, TM, QM, TT, QT, wrench)
-    d = work[13:22]
-    disturbance_at(dist, t, d)
+        vby = R[0, 1] * x[3] + R[1, 1] * x[4] + R[2, 1] * x[5]  # body velocity R^T v
+        vbz = R[0, 2] * x[3] + R[1, 2] * x[4] + R[2, 2] * x[5]
+        vc_main, vc_tail = _hub_climb_speeds(P, vby, vbz, p, q, r)
+        TM, QM, TT, QT = _rotor_loads(P, rotor_kind, u[2], u[3], vc_main, vc_tail)
+        X, Y, Z, L, M, N = _wrench(P, u[0], u[1], TM, QM, TT, QT)
+    disturbance_at(dist, t, work)
     # Eq. (1), (4): p'' = g e_z + R F / m + inertial disturbance / m
-    fx, fy, fz = wrench[0] + d[3], wrench[1] + d[4], wrench[2] + d[5]
+    fx, fy, fz = X + work[3], Y + work[4], Z + work[5]
     for i in range(3):
-        acc[i] = (R[i, 0] * fx + R[i, 1] * fy + R[i, 2] * fz + d[i]) / m
+        acc[i] = (R[i, 0] * fx + R[i, 1] * fy + R[i, 2] * fz + work[i]) / m
     acc[2] += P[P_G]
     # Eq. (1): w' = I^-1 (M - w x I w), diagonal inertia
-    acc[3] = (wrench[3] + d[6] - (Izz - Iyy) * q * r) / Ixx
-    acc[4] = (wrench[4] + d[7] - (Ixx - Izz) * r * p) / Iyy
-    acc[5] = (wrench[5] + d[8] - (Iyy - Ixx) * p * q) / Izz
+    acc[3] = (L + work[6] - (Izz - Iyy) * q * r) / Ixx
+    acc[4] = (M + work[7] - (Ixx - Izz) * r * p) / Iyy
+    acc[5] = (N + work[8] - (Iyy - Ixx) * p * q) / Izz
     for i in range(3):
         xdot[i] = x[3 + i]
         xdot[3 + i] = acc[i]
         xdot[10 + i] = acc[3 + i]
-    quat_derivative(x[6:10], w, xdot[6:10])
+    # Eq. (1): R' = R w^, as q' = q (x) [0, w] / 2
+    xdot[6] = 0.5 * (-q1 * p - q2 * q - q3 * r)
+    xdot[7] = 0.5 * (q0 * p + q2 * r - q3 * q)
+    xdot[8] = 0.5 * (q0 * q + q3 * p - q1 * r)
+    xdot[9] = 0.5 * (q0 * r + q1 * q - q2 * p)

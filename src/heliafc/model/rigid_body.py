@@ -10,15 +10,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-__all__ = ["euler_from_rot", "euler_to_quat", "quat_derivative", "quat_to_rot"]
+from heliafc._jit import jit
+
+__all__ = [
+    "euler_from_rot",
+    "euler_to_quat",
+    "quat_derivative",
+    "quat_to_rot",
+    "rot_from_quat",
+]
 
 
-@njit(cache=True)
-def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
-    """Rotation matrix R (body -> NED) of the unit quaternion ``q``, written into ``R``."""
-    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+@jit
+def rot_from_quat(q0: float, q1: float, q2: float, q3: float, R: np.ndarray) -> None:
+    """Rotation matrix R (body -> NED) of the unit quaternion (q0, q1, q2, q3), into ``R``."""
     R[0, 0] = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
     R[0, 1] = 2.0 * (q1 * q2 - q0 * q3)
     R[0, 2] = 2.0 * (q1 * q3 + q0 * q2)
@@ -30,7 +36,13 @@ def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
     R[2, 2] = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
 
 
-@njit(cache=True)
+@jit
+def quat_to_rot(q: np.ndarray, R: np.ndarray) -> None:
+    """Rotation matrix R (body -> NED) of the unit quaternion ``q``, written into ``R``."""
+    rot_from_quat(q[0], q[1], q[2], q[3], R)
+
+
+@jit
 def euler_from_rot(R: np.ndarray) -> tuple[float, float, float]:
     """ZYX Euler angles (phi, theta, psi), rad, of a rotation matrix."""
     s = -R[2, 0]
@@ -38,7 +50,7 @@ def euler_from_rot(R: np.ndarray) -> tuple[float, float, float]:
     return math.atan2(R[2, 1], R[2, 2]), math.asin(s), math.atan2(R[1, 0], R[0, 0])
 
 
-@njit(cache=True)
+@jit
 def euler_to_quat(phi: float, theta: float, psi: float, q: np.ndarray) -> None:
     """Unit quaternion of ZYX Euler angles, written into ``q``."""
     cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
@@ -50,7 +62,7 @@ def euler_to_quat(phi: float, theta: float, psi: float, q: np.ndarray) -> None:
     q[3] = cr * cp * sy - sr * sp * cy
 
 
-@njit(cache=True)
+@jit
 def quat_derivative(q: np.ndarray, w: np.ndarray, dq: np.ndarray) -> None:
     """q' = q (x) [0, w] / 2, the quaternion form of R' = R w^ (Eq. 1)."""
     p, qq, r = w[0], w[1], w[2]

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from numba import njit
+from heliafc._jit import jit
 
 if TYPE_CHECKING:
     from heliafc.params import Rotor
@@ -53,13 +53,13 @@ _X_SERIES = 0.25
 _N_SERIES = 60
 
 
-@njit(cache=True)
+@jit
 def _pint(k: int, R1: float, R0: float) -> float:
     """Int_{R0}^{R1} r^k dr."""
     return (R1 ** (k + 1) - R0 ** (k + 1)) / (k + 1)
 
 
-@njit(cache=True)
+@jit
 def _g1(r: float, m5: float, beta: float) -> float:
     """Antiderivative of r sqrt(m5 + beta r); 0 where the radicand is <= 0. Eq. (7)."""
     q = m5 + beta * r
@@ -68,7 +68,7 @@ def _g1(r: float, m5: float, beta: float) -> float:
     return 2.0 * (3.0 * beta * r - 2.0 * m5) * q * math.sqrt(q) / (15.0 * beta * beta)  # Eq. (7)
 
 
-@njit(cache=True)
+@jit
 def _g2(r: float, m5: float, beta: float) -> float:
     """Antiderivative of r^2 sqrt(m5 + beta r) (the n8 term of Eq. (8))."""
     q = m5 + beta * r
@@ -78,7 +78,7 @@ def _g2(r: float, m5: float, beta: float) -> float:
     return 2.0 * poly * q * math.sqrt(q) / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
 
 
-@njit(cache=True)
+@jit
 def _deviation_integrals(
     m5: float, beta: float, R1: float, R0: float
 ) -> tuple[float, float, float, float]:
@@ -127,7 +127,7 @@ def _deviation_integrals(
     return m11, m12, m21, m31
 
 
-@njit(cache=True)
+@jit
 def _bemt_nonneg(
     theta: float,
     vc: float,
@@ -165,7 +165,7 @@ def _bemt_nonneg(
     return T, Q
 
 
-@njit(cache=True)
+@jit
 def _printed_thrust(
     theta: float,
     vc: float,
@@ -223,7 +223,7 @@ def _printed_thrust(
     return T
 
 
-@njit(cache=True)
+@jit
 def rotor_thrust_torque(
     kind: int,
     theta: float,

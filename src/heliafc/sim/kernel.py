@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from heliafc._jit import jit
 from heliafc.control.estimate import estimate_disturbance
 from heliafc.control.feedback_linearization import wrap_angle
 from heliafc.control.law import CTRL_AFC, control_output
@@ -41,7 +41,7 @@ M_UMIN, M_UMAX, M_FINAL_POS, M_FINAL_YAW = 5, 9, 13, 14
 N_METRICS = 15
 
 
-@njit(cache=True)
+@jit
 def _saturate(P: np.ndarray, saturate: bool, u_cmd: np.ndarray, u: np.ndarray) -> None:
     for i in range(4):
         v = u_cmd[i]
@@ -50,7 +50,7 @@ def _saturate(P: np.ndarray, saturate: bool, u_cmd: np.ndarray, u: np.ndarray) -
         u[i] = v
 
 
-@njit(cache=True)
+@jit
 def _affine(A: np.ndarray, z: np.ndarray, Bm: np.ndarray, d: np.ndarray, out: np.ndarray) -> None:
     """out = A z + Bm d."""
     for i in range(A.shape[0]):
@@ -62,7 +62,7 @@ def _affine(A: np.ndarray, z: np.ndarray, Bm: np.ndarray, d: np.ndarray, out: np
         out[i] = s
 
 
-@njit(cache=True)
+@jit
 def _matvec(C: np.ndarray, z: np.ndarray, out: np.ndarray) -> None:
     for i in range(C.shape[0]):
         s = 0.0
@@ -71,12 +71,13 @@ def _matvec(C: np.ndarray, z: np.ndarray, out: np.ndarray) -> None:
         out[i] = s
 
 
-@njit(cache=True)
+@jit
 def _closed_loop_rhs(
     t: float,
     X: np.ndarray,
     noise: np.ndarray,
     P: np.ndarray,
+    Pc: np.ndarray,
     plant_kind: int,
     rotor_kind: int,
     ctrl_kind: int,
@@ -114,20 +115,20 @@ def _closed_loop_rhs(
         _matvec(Czp, zp, vt[0:3])  # v~1
         _matvec(Czy, zy, vt[3:4])  # v~2
     ok, TMdd = control_output(
-        P, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
+        Pc, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
         ref, K1, K2, u_trim, ws[0:26], B44, W45, u_cmd,
     )  # fmt: skip
     if not ok:
         return False
     _saturate(P, saturate, u_cmd, u)
-    plant_rhs(t, x, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, dX[0:N_STATE], acc)
+    plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, dX, acc)
     for i in range(6):
         acc[i] += noise[i]
     dX[N_STATE] = X[N_STATE + 1]
     dX[N_STATE + 1] = TMdd
     if ctrl_kind == CTRL_AFC:
         delta = ws[70:77]
-        estimate_disturbance(P, acc, R, phi, theta, x[10:13], X[N_STATE], u, ws[77:81], delta)
+        estimate_disturbance(Pc, acc, R, phi, theta, x[10:13], X[N_STATE], u, ws[77:81], delta)
         _affine(Azp, zp, Bzp, delta[0:6], dX[N_STATE + 2 : N_STATE + 2 + nzp])
         _affine(Azy, zy, Bzy, delta[6:7], dX[N_STATE + 2 + nzp :])
     else:
@@ -135,7 +136,7 @@ def _closed_loop_rhs(
     return True
 
 
-@njit(cache=True)
+@jit
 def _update_metrics(
     x: np.ndarray, ref: np.ndarray, R: np.ndarray, u: np.ndarray, metrics: np.ndarray
 ) -> None:
@@ -154,7 +155,7 @@ def _update_metrics(
     metrics[M_FINAL_YAW] = ey
 
 
-@njit(cache=True)
+@jit
 def _check(x: np.ndarray, R: np.ndarray) -> int:
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
@@ -168,7 +169,7 @@ def _check(x: np.ndarray, R: np.ndarray) -> int:
     return ST_OK
 
 
-@njit(cache=True)
+@jit
 def _normalize_quat(x: np.ndarray) -> None:
     n = math.sqrt(x[6] ** 2 + x[7] ** 2 + x[8] ** 2 + x[9] ** 2)
     if n > 0.0:
@@ -176,9 +177,10 @@ def _normalize_quat(x: np.ndarray) -> None:
             x[i] /= n
 
 
-@njit(cache=True)
+@jit
 def run_kernel(
     P: np.ndarray,
+    Pc: np.ndarray,
     plant_kind: int,
     rotor_kind: int,
     ctrl_kind: int,
@@ -215,6 +217,10 @@ def run_kernel(
 ) -> tuple[int, float, int]:
     """Simulate one closed-loop run; returns (status, time of the end, rows recorded).
 
+    ``P`` is the parameter vector of the plant (truth), ``Pc`` the one the
+    controller believes (feedback linearization, inverse aerodynamics,
+    disturbance estimate); they differ in parameter-error studies.
+
     Sampled mode (``continuous=False``): every ``steps_per_sample`` RK4 steps
     the controller measures the accelerations (plant right-hand side at the
     held inputs plus ``noise[k]``), updates the AFC prefilter (exact ZOH,
@@ -235,6 +241,7 @@ def run_kernel(
     k4 = np.zeros(nX)
     Xs = np.zeros(nX)
     ws = np.zeros(96)
+    wp = np.zeros(9)  # plant_rhs scratch
     R = np.zeros((3, 3))
     B44 = np.zeros((4, 4))
     W45 = np.zeros((4, 5))
@@ -259,7 +266,7 @@ def run_kernel(
         if continuous:
             nz = noise[k] if k < noise.shape[0] else zero6
             ok = _closed_loop_rhs(
-                t, X, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist, K1, K2,
+                t, X, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist, K1, K2,
                 u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u, acc, k1,
             )  # fmt: skip
             if not ok:
@@ -269,14 +276,14 @@ def run_kernel(
                 acc_meas[i] = acc[i]
         elif k % steps_per_sample == 0 and k < n_steps:
             x = X[0:N_STATE]
-            plant_rhs(t, x, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, k1[0:N_STATE], acc)
+            plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, k1, acc)
             s = k // steps_per_sample
             for i in range(6):
                 acc_meas[i] = acc[i] + noise[s, i]
             phi, theta, psi = euler_from_rot(R)
             vt[:] = 0.0
             if ctrl_kind == CTRL_AFC:
-                estimate_disturbance(P, acc_meas, R, phi, theta, x[10:13], X[N_STATE], u,
+                estimate_disturbance(Pc, acc_meas, R, phi, theta, x[10:13], X[N_STATE], u,
                                      ws[77:81], delta)  # fmt: skip
                 zp = X[N_STATE + 2 : N_STATE + 2 + nzp]
                 zy = X[N_STATE + 2 + nzp :]
@@ -287,7 +294,7 @@ def run_kernel(
                 _affine(Phiy, zy, Gamy, delta[6:7], ztmp[0:nzy])
                 zy[:] = ztmp[0:nzy]
             ok, TMdd = control_output(
-                P, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
+                Pc, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
                 ref, K1, K2, u_trim, ws[0:26], B44, W45, u_cmd,
             )  # fmt: skip
             if not ok:
@@ -314,19 +321,19 @@ def run_kernel(
             for i in range(nX):
                 Xs[i] = X[i] + 0.5 * dt * k1[i]
             ok2 = _closed_loop_rhs(
-                t + 0.5 * dt, Xs, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
                 K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k2,
             )  # fmt: skip
             for i in range(nX):
                 Xs[i] = X[i] + 0.5 * dt * k2[i]
             ok3 = _closed_loop_rhs(
-                t + 0.5 * dt, Xs, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
                 K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k3,
             )  # fmt: skip
             for i in range(nX):
                 Xs[i] = X[i] + dt * k3[i]
             ok4 = _closed_loop_rhs(
-                t + dt, Xs, nz, P, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                t + dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
                 K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k4,
             )  # fmt: skip
             if not (ok2 and ok3 and ok4):
@@ -336,19 +343,19 @@ def run_kernel(
                 X[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         else:
             x = X[0:N_STATE]
-            plant_rhs(t, x, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, k1[0:N_STATE], acc)
+            plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, k1, acc)
             for i in range(N_STATE):
                 Xs[i] = x[i] + 0.5 * dt * k1[i]
-            plant_rhs(t + 0.5 * dt, Xs[0:N_STATE], u, P, plant_kind, rotor_kind, dist,
-                      ws[44:70], R, k2[0:N_STATE], acc)  # fmt: skip
+            plant_rhs(t + 0.5 * dt, Xs, u, P, plant_kind, rotor_kind, dist,
+                      wp, R, k2, acc)  # fmt: skip
             for i in range(N_STATE):
                 Xs[i] = x[i] + 0.5 * dt * k2[i]
-            plant_rhs(t + 0.5 * dt, Xs[0:N_STATE], u, P, plant_kind, rotor_kind, dist,
-                      ws[44:70], R, k3[0:N_STATE], acc)  # fmt: skip
+            plant_rhs(t + 0.5 * dt, Xs, u, P, plant_kind, rotor_kind, dist,
+                      wp, R, k3, acc)  # fmt: skip
             for i in range(N_STATE):
                 Xs[i] = x[i] + dt * k3[i]
-            plant_rhs(t + dt, Xs[0:N_STATE], u, P, plant_kind, rotor_kind, dist,
-                      ws[44:70], R, k4[0:N_STATE], acc)  # fmt: skip
+            plant_rhs(t + dt, Xs, u, P, plant_kind, rotor_kind, dist,
+                      wp, R, k4, acc)  # fmt: skip
             for i in range(N_STATE):
                 x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         _normalize_quat(X)

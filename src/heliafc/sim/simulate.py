@@ -103,7 +103,9 @@ def controller_arrays(controller: str, gains: str, sample_period: float | None) 
     return ControllerArrays(K1, K2, systems[0], systems[1])
 
 
-def simulate(helicopter: Helicopter, config: SimConfig) -> Result:
+def simulate(
+    helicopter: Helicopter, config: SimConfig, design: Helicopter | None = None
+) -> Result:
     """Simulate one closed-loop run.
 
     Parameters
@@ -112,6 +114,11 @@ def simulate(helicopter: Helicopter, config: SimConfig) -> Result:
         Parameters (Table 1, Sec. V, Eq. 75).
     config : SimConfig
         The run: controller, plant, rotor model, step, rate, scenario.
+    design : Helicopter, optional
+        The parameters the controller believes (its design model, Eq. 12,
+        30, 31, 62). Default: the same as ``helicopter``. Give the nominal
+        helicopter here and a perturbed one as ``helicopter`` to study
+        parameter errors the controller does not know about.
 
     Returns
     -------
@@ -126,6 +133,7 @@ def simulate(helicopter: Helicopter, config: SimConfig) -> Result:
     n_steps, sps = steps(config)
     continuous = sps == 0
     P = pack_params(helicopter)
+    Pc = P if design is None else pack_params(design)
     plant_kind = DESIGN if config.plant == "design" else FULL
     rotor_kind = rotor_code(config.rotor)
     ctrl_kind = CONTROLLERS.index(config.controller)
@@ -133,9 +141,9 @@ def simulate(helicopter: Helicopter, config: SimConfig) -> Result:
     x0 = np.zeros(N_STATE)
     x0[0:3] = config.initial_position
     euler_to_quat(0.0, 0.0, config.initial_yaw, x0[6:10])
-    mg = P[P_M] * P[P_G]
+    mg = Pc[P_M] * Pc[P_G]  # the controller's thrust state starts at its own hover thrust
     u0 = np.zeros(4)
-    inverse_aero(P, mg, 0.0, 0.0, 0.0, u0)  # design-model hover inputs
+    inverse_aero(Pc, mg, 0.0, 0.0, 0.0, u0)  # design-model hover inputs
     if config.controller == "trim":
         u_trim = np.array(hover_trim(helicopter, config.plant, config.rotor).inputs)
         u0 = u_trim.copy()
@@ -161,6 +169,7 @@ def simulate(helicopter: Helicopter, config: SimConfig) -> Result:
     kernel: Any = run_kernel  # numba dispatcher; typed by its Python signature
     status, t_end, n_done = kernel(
         P,
+        Pc,
         plant_kind,
         rotor_kind,
         ctrl_kind,
