@@ -20,4 +20,4 @@ F = TypeVar("F")
 def jit(func: F) -> F:
     """Compile ``func`` with numba (``njit``, cached, numpy error model)."""
     compiled: Any = njit(cache=True, error_model="numpy")(func)
-    return compiled  # type: ignore[no-any-return]
+    return compiled

@@ -123,4 +123,6 @@ def recorded_values(doc: Path) -> dict[str, dict[str, float]]:
 
 if __name__ == "__main__":
     results = Path(sys.argv[1] if len(sys.argv) > 1 else "results")
-    update(results / "tables.json", Path(sys.argv[2] if len(sys.argv) > 2 else "docs/reproduction.md"))
+    update(
+        results / "tables.json", Path(sys.argv[2] if len(sys.argv) > 2 else "docs/reproduction.md")
+    )

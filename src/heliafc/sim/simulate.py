@@ -103,9 +103,7 @@ def controller_arrays(controller: str, gains: str, sample_period: float | None) 
     return ControllerArrays(K1, K2, systems[0], systems[1])
 
 
-def simulate(
-    helicopter: Helicopter, config: SimConfig, design: Helicopter | None = None
-) -> Result:
+def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | None = None) -> Result:
     """Simulate one closed-loop run.
 
     Parameters
