@@ -8,6 +8,7 @@ one-line message on stderr and exit code 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -163,33 +164,33 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_synth(args: argparse.Namespace) -> int:
-    try:
-        from heliafc.control import hinf
-    except ImportError as exc:
-        raise UsageError(f"synth: heliafc.control.hinf is not available ({exc})") from None
-    runner = getattr(hinf, "main_synth", None)
-    if runner is not None:
-        return int(runner(args) or 0)
-    channels = {"position": hinf.position_channel, "yaw": hinf.yaw_channel}
-    names = list(channels) if args.channel == "both" else [args.channel]
-    gains: dict[str, Any] = {}
-    failed = False
-    for name in names:
-        channel = channels[name]()
-        try:
-            res = hinf.synthesize(channel, gamma=args.gamma, objective=args.objective)
-        except RuntimeError as exc:
-            print(f"heliafc synth: {exc}", file=sys.stderr)
-            return 1
-        check = hinf.verify(channel, res.K, gamma=args.gamma, certificate=True)
-        print(hinf.format_report(check, res, nbar=channel.nbar))
-        gains[name] = {"K": res.K.tolist(), "gamma": args.gamma, "passes": bool(check.passes)}
-        failed = failed or not check.passes
-    if args.json:
-        from heliafc.experiments.runs import write_json
+    from heliafc.control import gains as gain_files
 
-        write_json(args.json, gains)
-    return 1 if failed else EXIT_OK
+    extra = None
+    if args.verify:
+        try:
+            loaded = gain_files.load_gains(args.verify)
+            extra = dataclasses.replace(loaded, source=f"{args.verify}: {loaded.source}")
+        except gain_files.GainFileError as exc:
+            raise UsageError(str(exc)) from None
+    try:
+        text, synthesized = gain_files.summary_report(
+            gamma=args.gamma, objective=args.objective, extra=extra
+        )
+    except RuntimeError as exc:
+        print(f"heliafc synth: {exc}", file=sys.stderr)
+        return 1
+    print(text)
+    if args.save:
+        path = gain_files.save_gains(args.save, synthesized)
+        print(f'wrote {path} (use it as [controllers] gains = "{path}" in a scenario)')
+    from heliafc.control import hinf
+
+    checks = (
+        hinf.verify(hinf.position_channel(), synthesized.K1, args.gamma),
+        hinf.verify(hinf.yaw_channel(), synthesized.K2, args.gamma),
+    )
+    return EXIT_OK if all(c.passes for c in checks) else 1
 
 
 def _cmd_montecarlo(args: argparse.Namespace) -> int:
@@ -281,11 +282,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "synth",
         help="synthesize and verify the H-infinity gains (LMI of Theorem 1)",
-        description="Solve the LMI (55) for the position and yaw loops, check the result "
-        "independently and print a report (heliafc.control.hinf).",
-    )
-    p.add_argument(
-        "--channel", choices=("position", "yaw", "both"), default="both", help="(default both)"
+        description="Verify the paper's gains (66)-(67) against Theorem 1, solve the LMI (55) "
+        "for the position and yaw loops, check the result independently (Hamiltonian "
+        "bisection, frequency sweep, a P for inequality 42) and print a report.",
     )
     p.add_argument("--gamma", type=_positive_float, default=1.0, help="L2 gain bound (default 1)")
     p.add_argument(
@@ -294,7 +293,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         default="peak",
         help="how to pick one K of the feasible set (default peak)",
     )
-    p.add_argument("--json", help="also write the gains to this JSON file")
+    p.add_argument("--verify", metavar="FILE", help="also verify the gains in this .json/.npz file")
+    p.add_argument(
+        "--save", metavar="FILE", help="write the synthesized gains to this .json/.npz file"
+    )
     p.set_defaults(handler=_cmd_synth)
 
     p = sub.add_parser(

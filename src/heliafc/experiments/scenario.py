@@ -452,7 +452,23 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
             raise c.fail(f"controllers.names[{i}]", f"allowed {_names(CONTROLLERS)}, got {_fmt(n)}")
     if len(set(names_raw)) != len(names_raw):
         raise c.fail("controllers.names", f"must not repeat a controller, got {_fmt(names_raw)}")
-    gains = c.choice(ctrl, "gains", "controllers.gains", "paper", GAINS)
+    gains = ctrl.get("gains", "paper")
+    if not isinstance(gains, str) or not gains:
+        raise c.fail(
+            "controllers.gains",
+            f"allowed {_names(GAINS)} or a path to a gains file (.json/.npz), got {_fmt(gains)}",
+        )
+    if gains not in GAINS:
+        gp = Path(gains).expanduser()
+        if not gp.is_absolute() and base_dir is not None:
+            gp = base_dir / gp
+        gains = str(gp.resolve())
+        from heliafc.control.gains import GainFileError, load_gains
+
+        try:
+            load_gains(gains)
+        except GainFileError as exc:
+            raise c.fail("controllers.gains", _one_line(str(exc))) from None
 
     dist_raw = data.get("disturbances", [])
     if not isinstance(dist_raw, list) or not all(isinstance(d, dict) for d in dist_raw):

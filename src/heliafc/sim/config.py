@@ -49,8 +49,9 @@ class SimConfig:
         Seed of the noise generator.
     saturate : bool
         Apply the input limits of Eq. (75).
-    gains : {"paper", "synthesized"}
-        H-infinity gains: Eq. (66)-(67) or the project's LMI solution.
+    gains : {"paper", "synthesized"} or path
+        H-infinity gains: Eq. (66)-(67), the project's LMI solution
+        (``heliafc synth``), or a gains file (.json/.npz, ``heliafc synth --save``).
     record_every : int
         Keep every k-th step in the time series; 0 keeps none (metrics only).
     """

@@ -72,7 +72,7 @@ class ControllerArrays:
 
 @lru_cache(maxsize=16)
 def controller_arrays(controller: str, gains: str, sample_period: float | None) -> ControllerArrays:
-    """Gains (Eq. 66-67 or synthesized) and AFC matrices (Eq. 68 + yaw prefilter).
+    """Gains (Eq. 66-67, synthesized, or a gains file) and AFC matrices (Eq. 68 + yaw prefilter).
 
     The AFC system is z' = Az z + Bz Delta, v~ = Cz z; for a sampled
     controller its exact zero-order-hold discretization (Phi, Gamma) over one
@@ -88,8 +88,9 @@ def controller_arrays(controller: str, gains: str, sample_period: float | None) 
 
         K1 = hinf.synthesize(hinf.position_channel()).K
         K2 = hinf.synthesize(hinf.yaw_channel()).K
-    else:
-        raise ValueError(f"unknown gains {gains!r} (allowed: paper, synthesized)")
+    else:  # a gains file written by `heliafc synth --save` or by hand
+        user = paper_gains.load_gains(gains)
+        K1, K2 = user.K1, user.K2
     systems = []
     for sys_ in (afc.paper_afc_position(K1), afc.paper_afc_yaw(K2)):
         if sample_period is None:
