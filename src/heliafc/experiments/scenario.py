@@ -453,7 +453,11 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
     if len(set(names_raw)) != len(names_raw):
         raise c.fail("controllers.names", f"must not repeat a controller, got {_fmt(names_raw)}")
     gains = ctrl.get("gains", "paper")
-    if not isinstance(gains, str) or not gains:
+    if (
+        not isinstance(gains, str)
+        or not gains
+        or (gains not in GAINS and Path(gains).suffix not in (".json", ".npz"))
+    ):
         raise c.fail(
             "controllers.gains",
             f"allowed {_names(GAINS)} or a path to a gains file (.json/.npz), got {_fmt(gains)}",
