@@ -211,3 +211,21 @@ def test_unknown_mass_error_gives_the_predicted_dc_error() -> None:
     same = simulate(heavy, cfg, design=heavy).metrics
     assert same == simulate(heavy, cfg).metrics
     assert same["final_position_error_m"] < 1e-6
+
+
+@pytest.mark.parametrize("rate", [None, 20.0])
+def test_measurement_noise_variance_and_hold(rate: float | None) -> None:
+    """Under hinf the noise does not feed back, so noisy minus noise-free measured
+    accelerations is the noise itself: variance 0.0231 per axis, drawn once per controller
+    sample, or at ``accel_noise_rate`` and held."""
+    base = SimConfig(controller="hinf", duration=20.0, accel_noise_rate=rate)
+    noisy = simulate(H, base)
+    clean = simulate(H, replace(base, accel_noise_variance=0.0))
+    assert np.array_equal(noisy.state, clean.state)
+    n = noisy.accel_measured - clean.accel_measured
+    assert np.var(n) == pytest.approx(0.0231, rel=0.05 if rate is None else 0.15)
+    changes = np.flatnonzero(np.any(np.abs(np.diff(n, axis=0)) > 1e-9, axis=1)) + 1
+    if rate is None:  # a new draw at every 1 ms sample (none at the final time)
+        assert changes.size == n.shape[0] - 2
+    else:
+        assert np.all(changes % 50 == 0) and changes.size == 20.0 * 20 - 1

@@ -63,6 +63,14 @@ def _edit(old: str, new: str) -> str:
 
 # (id, file text, field named in the message, a word the message must contain)
 INVALID = [
+    (
+        "noise-rate-negative",
+        _edit(
+            "accel_noise_variance = 0.0231", "accel_noise_variance = 0.0231\naccel_noise_rate = -5"
+        ),
+        "sensors.accel_noise_rate",
+        "> 0",
+    ),
     ("toml-syntax", VALID.replace("seed = 0", "seed = = 0"), None, "invalid TOML"),
     ("unknown-top-key", "colour = 1\n" + VALID, "colour", "unknown key"),
     (
@@ -401,3 +409,17 @@ def test_eq71_and_74_sines() -> None:
         v = amp * math.sin(w * 30.0)
         assert _sum_at(s, 30.0) == pytest.approx((v, v, v))
     assert load_scenario("exp1").disturbances == ()
+
+
+def test_noise_rate_field_reaches_the_simulation(tmp_path: Path) -> None:
+    path = tmp_path / "s.toml"
+    path.write_text(
+        _edit(
+            "accel_noise_variance = 0.0231",
+            "accel_noise_variance = 0.0231\naccel_noise_rate = 20.0",
+        )
+    )
+    sc = load_scenario(path)
+    assert sc.accel_noise_rate == 20.0
+    assert sc.sim_config("hinf").accel_noise_rate == 20.0
+    assert sc.replace(seed=3).accel_noise_rate == 20.0  # survives the to_dict round trip

@@ -269,6 +269,15 @@ class ClosedLoop:
             vt[3] = (self.Czy @ z[self.nzp :])[0]
         return vt
 
+    def disturbance(self, x: np.ndarray, acc: np.ndarray, u: np.ndarray, TM: float) -> np.ndarray:
+        """Delta (7,) estimated from the accelerations at inputs ``u``, Eq. (62)."""
+        R = self._R
+        quat_to_rot(x[6:10], R)
+        phi, theta, _ = euler_from_rot(R)
+        d = self._delta
+        estimate_disturbance(self.P, acc, R, phi, theta, x[10:13], TM, u, self._w4, d)
+        return d
+
     def afc_derivative(
         self, x: np.ndarray, acc: np.ndarray, u: np.ndarray, TM: float, z: np.ndarray
     ) -> np.ndarray:
@@ -276,11 +285,7 @@ class ClosedLoop:
         dz = np.zeros(self.nzp + self.nzy)
         if self.ctrl_kind != CTRL_AFC:
             return dz
-        R = self._R
-        quat_to_rot(x[6:10], R)
-        phi, theta, _ = euler_from_rot(R)
-        d = self._delta
-        estimate_disturbance(self.P, acc, R, phi, theta, x[10:13], TM, u, self._w4, d)
+        d = self.disturbance(x, acc, u, TM)
         dz[: self.nzp] = self.Azp @ z[: self.nzp] + self.Bzp @ d[0:6]
         dz[self.nzp :] = self.Azy @ z[self.nzp :] + self.Bzy @ d[6:7]
         return dz

@@ -70,6 +70,7 @@ class Scenario:
     reference_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     reference_yaw: float = 0.0
     accel_noise_variance: float = 0.0231
+    accel_noise_rate: float | None = None
     saturate: bool = False
     controllers: tuple[str, ...] = ("hinf", "afc_hinf")
     gains: str = "paper"
@@ -96,6 +97,7 @@ class Scenario:
             reference_yaw=self.reference_yaw,
             disturbances=self.disturbances,
             accel_noise_variance=self.accel_noise_variance,
+            accel_noise_rate=self.accel_noise_rate,
             seed=self.seed,
             saturate=self.saturate,
             gains=self.gains,
@@ -150,7 +152,14 @@ class Scenario:
             "model": {"plant": self.plant, "rotor": self.rotor, "helicopter": self.helicopter},
             "initial": {"position": list(self.initial_position), "yaw": self.initial_yaw},
             "reference": {"position": list(self.reference_position), "yaw": self.reference_yaw},
-            "sensors": {"accel_noise_variance": self.accel_noise_variance},
+            "sensors": {
+                "accel_noise_variance": self.accel_noise_variance,
+                **(
+                    {}
+                    if self.accel_noise_rate is None
+                    else {"accel_noise_rate": self.accel_noise_rate}
+                ),
+            },
             "actuators": {"saturate": self.saturate},
             "controllers": {"names": list(self.controllers), "gains": self.gains},
             "disturbances": dist,
@@ -229,7 +238,7 @@ _TABLES: dict[str, set[str]] = {
     "model": {"plant", "rotor", "helicopter"},
     "initial": {"position", "yaw"},
     "reference": {"position", "yaw"},
-    "sensors": {"accel_noise_variance"},
+    "sensors": {"accel_noise_variance", "accel_noise_rate"},
     "actuators": {"saturate"},
     "controllers": {"names", "gains"},
 }
@@ -437,6 +446,11 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
     noise = c.number(
         sensors, "accel_noise_variance", "sensors.accel_noise_variance", 0.0231, nonnegative=True
     )
+    noise_rate = (
+        c.number(sensors, "accel_noise_rate", "sensors.accel_noise_rate", None, positive=True)
+        if "accel_noise_rate" in sensors
+        else None
+    )
     actuators = c.table(data, "actuators")
     saturate = c.boolean(actuators, "saturate", "actuators.saturate", False)
 
@@ -499,6 +513,7 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         reference_position=reference_position,
         reference_yaw=reference_yaw,
         accel_noise_variance=noise,
+        accel_noise_rate=noise_rate,
         saturate=saturate,
         controllers=tuple(names_raw),
         gains=gains,

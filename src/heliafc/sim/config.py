@@ -45,6 +45,10 @@ class SimConfig:
     accel_noise_variance : float
         Variance of the additive Gaussian noise on each measured linear
         ((m/s^2)^2) and angular ((rad/s^2)^2) acceleration, per sample.
+    accel_noise_rate : float or None
+        Rate, Hz, at which that noise is drawn and then held (a slower
+        accelerometer or filter than the controller); ``None``: a new draw at
+        every controller sample (every step in continuous mode).
     seed : int
         Seed of the noise generator.
     saturate : bool
@@ -68,6 +72,7 @@ class SimConfig:
     reference_yaw: float = 0.0
     disturbances: tuple[DisturbanceSpec, ...] = field(default_factory=tuple)
     accel_noise_variance: float = 0.0231
+    accel_noise_rate: float | None = None
     seed: int = 0
     saturate: bool = False
     gains: str = "paper"

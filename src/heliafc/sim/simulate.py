@@ -154,9 +154,7 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
 
     period = None if continuous else sps * config.dt
     ca = controller_arrays(config.controller, config.gains, period)
-    n_noise = n_steps + 1 if continuous else (n_steps + sps - 1) // sps
-    rng = np.random.default_rng(config.seed)
-    noise = rng.normal(0.0, math.sqrt(config.accel_noise_variance), size=(n_noise, 6))
+    noise = _measurement_noise(config, n_steps, sps)
 
     rec = config.record_every
     n_rec = n_steps // rec + 1 if rec > 0 else 0
@@ -209,6 +207,26 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
         accel_measured=out_acc[:n_done],
         metrics=_metrics_dict(metrics),
     )
+
+
+def _measurement_noise(config: SimConfig, n_steps: int, sps: int) -> np.ndarray:
+    """Noise of the measured accelerations, one row per measurement (sample or step).
+
+    Gaussian, variance ``accel_noise_variance`` per axis per draw, from
+    ``numpy.random.default_rng(seed)``; with ``accel_noise_rate`` the draws are
+    made at that rate and held between draws.
+    """
+    n_meas = n_steps + 1 if sps == 0 else (n_steps + sps - 1) // sps
+    std = math.sqrt(config.accel_noise_variance)
+    rng = np.random.default_rng(config.seed)
+    if config.accel_noise_rate is None:
+        return rng.normal(0.0, std, size=(n_meas, 6))
+    if not config.accel_noise_rate > 0.0:
+        raise ValueError("accel_noise_rate must be > 0")
+    t_meas = np.arange(n_meas) * (config.dt * max(sps, 1))
+    idx = np.floor(t_meas * config.accel_noise_rate + 1e-9).astype(np.int64)
+    draws = rng.normal(0.0, std, size=(int(idx[-1]) + 1, 6))
+    return np.ascontiguousarray(draws[idx])
 
 
 def _metrics_dict(m: np.ndarray) -> dict[str, object]:
