@@ -2,7 +2,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install reproduce test lint typecheck bench clean
+.PHONY: install reproduce record test lint typecheck bench clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -30,3 +30,7 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache
+
+record: reproduce
+	$(PY) -m heliafc.experiments.record results docs/reproduction.md
+	$(PY) -m heliafc.experiments.hypotheses docs/reproduction.md

@@ -82,7 +82,7 @@ __all__ = [
     "solve_ivp_response",
 ]
 
-STAGES = ("headline", "controllers", "batch", "compile", "alternatives", "plain")
+STAGES = ("headline", "controllers", "batch", "compile", "alternatives", "plain", "sampled")
 
 #: Eq. (71): 10 sin(0.2 t) N on each inertial axis, from t = 20 s (exp3).
 PAPER_SINE = DisturbanceSpec("force_sine", 20.0, (10.0, 10.0, 10.0), omega=0.2)
@@ -470,6 +470,266 @@ def python_control_response(
 
 
 # ---------------------------------------------------------------------------
+# The sampled closed loop (1 kHz, zero-order hold), for solve_ivp and python-control
+
+
+def sampled_config(
+    duration: float, controller: str = "afc_hinf", dt: float = 1e-3, control_rate: float = 1000.0
+) -> SimConfig:
+    """The sampled closed loop compared with the alternatives (heliafc's default mode).
+
+    Controller sampled at ``control_rate`` with zero-order hold, no noise, the
+    Eq. (71) sine force from t = 0, RK4 at ``dt``, the final row recorded.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time, s (a whole number of samples).
+    controller : str
+        One of :data:`heliafc.sim.config.CONTROLLERS`.
+    dt : float
+        RK4 step, s (divides the sample period).
+    control_rate : float
+        Controller rate, Hz.
+
+    Returns
+    -------
+    SimConfig
+    """
+    return dataclasses.replace(
+        comparison_config(duration, controller),
+        dt=dt,
+        control_rate=control_rate,
+        record_every=round(duration / dt),
+    )
+
+
+class SampledLoop(ClosedLoop):
+    """The sampled-mode closed loop of the kernel, as Python callables.
+
+    At each sample t_k = k h the controller measures the accelerations (plant
+    right-hand side at the inputs held since the last sample), updates the AFC
+    prefilter with the exact zero-order-hold (Phi, Gamma) of
+    :func:`~heliafc.sim.simulate.controller_arrays`, updates T_M, T_M' with
+    T_M'' held over the sample, and sets new inputs held until t_{k+1}; in
+    between, only the plant is integrated (what ``simulate`` computes with
+    ``control_rate`` set, without noise).
+
+    Parameters
+    ----------
+    helicopter : Helicopter
+        Parameters.
+    config : SimConfig
+        As for :class:`ClosedLoop`; ``control_rate`` gives the sample period
+        (``dt`` and noise are ignored).
+    """
+
+    def __init__(self, helicopter: Helicopter, config: SimConfig) -> None:
+        if config.control_rate is None:
+            raise ValueError("SampledLoop needs a control_rate")
+        super().__init__(helicopter, config)
+        self.h = 1.0 / config.control_rate
+        ca = controller_arrays(config.controller, config.gains, self.h)
+        self.Phip, self.Gamp = ca.pos[3], ca.pos[4]
+        self.Phiy, self.Gamy = ca.yaw[3], ca.yaw[4]
+        self.x0 = self.X0[:N_STATE].copy()
+        self.c0 = self.X0[N_STATE:].copy()  # controller state [T_M, T_M', z_pos, z_yaw]
+        self.u0 = self.u_trim.copy()  # inputs held before the first sample
+
+    def plant_derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Plant derivative (13,) at held inputs ``u`` (a ``solve_ivp`` right-hand side)."""
+        self.n_rhs += 1
+        return self.plant(t, np.ascontiguousarray(x, dtype=float), u)[0]
+
+    def sample(
+        self,
+        t: float,
+        x: np.ndarray,
+        u_held: np.ndarray,
+        c: np.ndarray,
+        acc: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The controller at one sample: new held inputs and controller state.
+
+        Parameters
+        ----------
+        t : float
+            Sample time, s.
+        x : ndarray (13,)
+            Plant state.
+        u_held : ndarray (4,)
+            Inputs held over the last sample period.
+        c : ndarray
+            Controller state [T_M, T_M', z_pos, z_yaw].
+        acc : ndarray (6,), optional
+            Measured accelerations [p'', w'] (default: the plant's at ``u_held``).
+
+        Returns
+        -------
+        u : ndarray (4,)
+            Inputs to hold until the next sample.
+        c_next : ndarray
+            Controller state at the next sample.
+        """
+        x = np.ascontiguousarray(x, dtype=float)
+        if acc is None:
+            acc = self.plant(t, x, u_held)[1]
+        TM, TMd = float(c[0]), float(c[1])
+        z = c[2:]
+        vt = self.afc_output(z)  # v~ from the prefilter state before its update
+        c_next = np.array(c, dtype=float)
+        if self.ctrl_kind == CTRL_AFC:
+            d = self.disturbance(x, np.ascontiguousarray(acc, dtype=float), u_held, TM)
+            c_next[2 : 2 + self.nzp] = self.Phip @ z[: self.nzp] + self.Gamp @ d[0:6]
+            c_next[2 + self.nzp :] = self.Phiy @ z[self.nzp :] + self.Gamy @ d[6:7]
+        u, TMdd = self.law(x, TM, TMd, vt)
+        h = self.h
+        c_next[0] = TM + TMd * h + 0.5 * TMdd * h * h
+        c_next[1] = TMd + TMdd * h
+        return u, c_next
+
+    def n_samples(self, duration: float) -> int:
+        """Number of sample periods in ``duration`` (must be whole)."""
+        n = round(duration / self.h)
+        if abs(n * self.h - duration) > 1e-9 * max(duration, self.h):
+            raise ValueError(f"duration {duration} is not a whole number of samples {self.h}")
+        return n
+
+
+def sampled_solve_ivp_response(
+    loop: SampledLoop,
+    duration: float,
+    method: str = "RK45",
+    rtol: float = 1e-9,
+    atol: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The sampled closed loop with ``solve_ivp`` restarted at every sample.
+
+    Parameters
+    ----------
+    loop : SampledLoop
+    duration : float
+        Simulated time, s (a whole number of samples).
+    method : str
+        ``solve_ivp`` method.
+    rtol, atol : float
+        Tolerances (``atol`` defaults to ``rtol``).
+
+    Returns
+    -------
+    t : ndarray (N + 1,)
+        Sample times.
+    X : ndarray (13, N + 1)
+        Plant states at the samples.
+    nfev : int
+        Right-hand-side evaluations (all intervals).
+    """
+    from scipy.integrate import solve_ivp
+
+    n = loop.n_samples(duration)
+    h = loop.h
+    tol_a = rtol if atol is None else atol
+    X = np.empty((N_STATE, n + 1))
+    X[:, 0] = x = loop.x0.copy()
+    u, c = loop.u0.copy(), loop.c0.copy()
+    nfev = 0
+    for k in range(n):
+        t = k * h
+        u, c = loop.sample(t, x, u, c)
+        sol = solve_ivp(loop.plant_derivative, (t, (k + 1) * h), x, method=method, rtol=rtol,
+                        atol=tol_a, args=(u,))  # fmt: skip
+        if sol.status != 0:
+            raise RuntimeError(f"solve_ivp failed at t = {t}: {sol.message}")
+        nfev += int(sol.nfev)
+        X[:, k + 1] = x = sol.y[:, -1]
+    return np.arange(n + 1) * h, X, nfev
+
+
+def python_control_plant(loop: ClosedLoop) -> Any:
+    """The plant alone as a python-control ``NonlinearIOSystem``.
+
+    States: the 13 plant states; inputs: u; outputs: the state and the
+    accelerations [p'', w'] (what the sampled controller measures).
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+    """
+    import control as ct
+
+    def plant_upd(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
+        loop.n_rhs += 1
+        return loop.plant(t, np.ascontiguousarray(x), np.ascontiguousarray(u))[0]
+
+    def plant_out(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
+        return np.concatenate([x, loop.plant(t, np.ascontiguousarray(x),
+                                             np.ascontiguousarray(u))[1]])  # fmt: skip
+
+    return ct.nlsys(plant_upd, plant_out, name="plant", states=N_STATE,
+                    inputs=[f"u{i}" for i in range(4)],
+                    outputs=[f"x{i}" for i in range(N_STATE)] + [f"acc{i}" for i in range(6)])  # fmt: skip
+
+
+def sampled_python_control_response(
+    loop: SampledLoop,
+    duration: float,
+    method: str = "RK45",
+    rtol: float = 1e-9,
+    atol: float | None = None,
+    plant: Any = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sampled closed loop with python-control, one ``input_output_response`` per sample.
+
+    python-control 0.10 cannot ``interconnect`` a continuous-time plant with a
+    discrete-time (``dt = h``) controller ("Systems have incompatible
+    timebases"), so this does what a user has to: at each sample read the
+    accelerations from the plant system's output function
+    (``plant.output``), run the controller (:meth:`SampledLoop.sample`), and
+    simulate the plant over the sample period with the inputs held.
+
+    Parameters
+    ----------
+    loop : SampledLoop
+    duration : float
+        Simulated time, s (a whole number of samples).
+    method : str
+        ``solve_ivp_method`` (python-control's default is RK45).
+    rtol, atol : float
+        Tolerances passed to ``solve_ivp`` (``atol`` defaults to ``rtol``).
+    plant : control.NonlinearIOSystem, optional
+        A system from :func:`python_control_plant` (built when omitted).
+
+    Returns
+    -------
+    t : ndarray (N + 1,)
+        Sample times.
+    X : ndarray (13, N + 1)
+        Plant states at the samples.
+    """
+    import control as ct
+
+    sys_ = python_control_plant(loop) if plant is None else plant
+    n = loop.n_samples(duration)
+    h = loop.h
+    kwargs = {"rtol": rtol, "atol": rtol if atol is None else atol}
+    X = np.empty((N_STATE, n + 1))
+    X[:, 0] = x = loop.x0.copy()
+    u, c = loop.u0.copy(), loop.c0.copy()
+    for k in range(n):
+        t = k * h
+        acc = np.asarray(sys_.output(t, x, u))[N_STATE:]
+        u, c = loop.sample(t, x, u, c, acc)
+        resp = ct.input_output_response(sys_, np.array([t, (k + 1) * h]), np.column_stack([u, u]),
+                                        x, solve_ivp_method=method, solve_ivp_kwargs=kwargs)  # fmt: skip
+        X[:, k + 1] = x = np.asarray(resp.states)[:, -1]
+    return np.arange(n + 1) * h, X
+
+
+# ---------------------------------------------------------------------------
 # Measurements
 
 
@@ -690,6 +950,43 @@ def _measure_plain(h: Helicopter, duration: float, alt_s: float, chosen: dict[st
     return out
 
 
+def _sweep(
+    run: Callable[[float], tuple[np.ndarray, int]],
+    horizon: float,
+    ref: np.ndarray,
+    target: float,
+    progress: Callable[[str], None],
+    label: str,
+) -> list[dict[str, Any]]:
+    """Tolerances from :data:`TOLERANCES`, loosest first, until the error is <= ``target``.
+
+    ``run(tol)`` returns (final state, rhs evaluations) at ``horizon``.
+    """
+    sweep = []
+    for tol in TOLERANCES:
+        progress(f"{label} rtol {tol:.0e}")
+        t0 = time.perf_counter()
+        final, nfev = run(tol)
+        wall = time.perf_counter() - t0
+        err = _state_error(final, ref)
+        sweep.append({"rtol": tol, "error": err, "nfev": nfev, "wall_s": wall,
+                      "wall_per_sim_s": wall / horizon})  # fmt: skip
+        if err <= target:
+            break
+    return sweep
+
+
+def _continuous_sweep(loop: ClosedLoop, horizon: float, method: str, ref: np.ndarray,
+                      target: float, progress: Callable[[str], None]) -> list[dict[str, Any]]:  # fmt: skip
+    """The equal-accuracy sweep of ``solve_ivp`` on the continuous closed loop."""
+
+    def run(tol: float) -> tuple[np.ndarray, int]:
+        _, X, nfev = solve_ivp_response(loop, horizon, method, tol)
+        return X[:, -1], nfev
+
+    return _sweep(run, horizon, ref, target, progress, f"solve_ivp {method}")
+
+
 def _measure_alternatives(h: Helicopter, acc_horizon: float, pc_horizon: float,
                           heliafc_cont_per_s: float, progress: Callable[[str], None]) -> dict[str, Any]:  # fmt: skip
     cfg = comparison_config(acc_horizon)
@@ -715,19 +1012,10 @@ def _measure_alternatives(h: Helicopter, acc_horizon: float, pc_horizon: float,
     }
     chosen: dict[str, float] = {}
     for method in ("RK45", "DOP853"):
-        sweep = []
-        for tol in TOLERANCES:
-            progress(f"solve_ivp {method} rtol {tol:.0e}")
-            t0 = time.perf_counter()
-            _, X, nfev = solve_ivp_response(loop, acc_horizon, method, tol)
-            wall = time.perf_counter() - t0
-            err = _state_error(X[:, -1], ref)
-            sweep.append({"rtol": tol, "error": err, "nfev": nfev, "wall_s": wall,
-                          "wall_per_sim_s": wall / acc_horizon})  # fmt: skip
-            if err <= e_hel:
-                chosen[method] = tol
-                break
+        sweep = _continuous_sweep(loop, acc_horizon, method, ref, e_hel, progress)
         match = sweep[-1]
+        if match["error"] <= e_hel:
+            chosen[method] = match["rtol"]
         out["solve_ivp"][method] = {
             "sweep": sweep,
             "equal_accuracy": {**match, "meets": match["error"] <= e_hel,
@@ -755,6 +1043,163 @@ def _measure_alternatives(h: Helicopter, acc_horizon: float, pc_horizon: float,
         }
     out["python_control"] = pc
     out["chosen"] = chosen
+    return out
+
+
+def _sampled_plain_probe(spec: str) -> None:
+    """Subprocess entry point (run with ``NUMBA_DISABLE_JIT=1``) for the sampled stage.
+
+    ``spec`` is JSON: ``{"T": float, "rows": [[way, method, rtol]]}``; prints the
+    wall times and final states as JSON.
+    """
+    opts = json.loads(spec)
+    h = load_helicopter("paper")
+    T = float(opts["T"])
+    out: dict[str, Any] = {"jit_disabled": os.environ.get(PROBE_ENV) == "1"}
+    warm = 0.002  # two samples of each way first: imports and first-call costs are not timed
+    simulate(h, sampled_config(warm))
+    sampled_solve_ivp_response(SampledLoop(h, sampled_config(warm)), warm)
+    sampled_python_control_response(SampledLoop(h, sampled_config(warm)), warm)
+    t0 = time.perf_counter()
+    r = simulate(h, sampled_config(T))
+    out["heliafc"] = {"wall_s": time.perf_counter() - t0, "final": r.state[-1].tolist()}
+    for i, (way, method, tol) in enumerate(opts["rows"]):
+        loop = SampledLoop(h, sampled_config(T))
+        t0 = time.perf_counter()
+        if way == "solve_ivp":
+            X = sampled_solve_ivp_response(loop, T, method, tol)[1]
+        else:
+            X = sampled_python_control_response(loop, T, method, tol)[1]
+        out[str(i)] = {"wall_s": time.perf_counter() - t0, "final": X[:, -1].tolist()}
+    print(json.dumps(out))
+
+
+def _measure_sampled(
+    h: Helicopter,
+    plan: _Plan,
+    chosen: dict[str, float],
+    progress: Callable[[str], None],
+) -> dict[str, Any]:
+    """The sampled (1 kHz, ZOH) closed loop: heliafc's default mode against the alternatives."""
+    H, Hpc, Hp = plan.samp_s, plan.samp_pc_s, plan.samp_plain_s
+    loop = SampledLoop(h, sampled_config(H))
+    n = loop.n_samples(H)
+    idx = {H: n, Hpc: loop.n_samples(Hpc), Hp: loop.n_samples(Hp)}
+
+    progress("heliafc sampled, timing")
+    cfg_t = sampled_config(plan.cont_s)
+    simulate(h, sampled_config(0.01))
+    walls, _ = _timed(lambda: simulate(h, cfg_t), plan.repeat)
+    hel_per_s = min(walls) / plan.cont_s
+
+    progress("reference (DOP853, rtol 1e-12, restarted every sample)")
+    _, Xref, nref = sampled_solve_ivp_response(loop, H, "DOP853", REFERENCE_TOL)
+    fine = simulate(h, dataclasses.replace(sampled_config(H, dt=1e-4), record_every=10))
+    hel = simulate(h, dataclasses.replace(sampled_config(H), record_every=1))
+    cont = simulate(h, dataclasses.replace(comparison_config(H), record_every=n))
+    for r in (fine, hel, cont):
+        if r.status.value != "ok":
+            raise RuntimeError(f"heliafc run diverged: {r.exit}")
+    Xh = np.asarray(hel.state)
+
+    def ref_at(T: float) -> np.ndarray:
+        return np.asarray(Xref[:, idx[T]])
+
+    def e_hel(T: float) -> float:
+        return _state_error(Xh[idx[T]], ref_at(T))
+
+    out: dict[str, Any] = {
+        "closed_loop": "afc_hinf, bemt truth model, controller sampled at 1 kHz with "
+        "zero-order hold, RK4 at 1 ms, no noise, Eq. (71) sine force from t = 0",
+        "error_metric": "max abs final-state difference over the 13 plant states vs "
+        "solve_ivp DOP853 rtol = atol = 1e-12 restarted at every sample",
+        "sample_period_s": loop.h,
+        "horizon_s": H,
+        "python_control_horizon_s": Hpc,
+        "plain_horizon_s": Hp,
+        "reference": {
+            "nfev": nref,
+            "heliafc_dt_1e-4_max_diff": float(np.max(np.abs(np.asarray(fine.state) - Xref.T))),
+        },
+        "sampled_vs_continuous_loop_final_diff": _state_error(Xh[n], cont.state[-1]),
+        "heliafc": {
+            "method": "RK4, dt 1 ms, controller at 1 kHz (ZOH)",
+            "timing_duration_s": plan.cont_s,
+            **_stats(walls),
+            "wall_per_sim_s": hel_per_s,
+            "error": e_hel(H),
+        },  # fmt: skip
+    }
+
+    if "RK45" in chosen:
+        tol_cont, source = chosen["RK45"], "alternatives stage"
+    else:
+        progress("continuous reference for the RK45 equal-accuracy tolerance")
+        cloop = ClosedLoop(h, comparison_config(plan.acc_horizon))
+        cref = solve_ivp_response(cloop, plan.acc_horizon, "DOP853", REFERENCE_TOL)[1][:, -1]
+        e_cont = _state_error(_heliafc_final(h, comparison_config(plan.acc_horizon)), cref)
+        csweep = _continuous_sweep(cloop, plan.acc_horizon, "RK45", cref, e_cont, progress)
+        tol_cont = csweep[-1]["rtol"]
+        source = f"continuous RK45 sweep over {_f(plan.acc_horizon)} s rerun in this stage"
+    out["continuous_rtol"] = {"rtol": tol_cont, "source": source}
+
+    def run(tol: float) -> tuple[np.ndarray, int]:
+        _, X, nfev = sampled_solve_ivp_response(loop, H, "RK45", tol)
+        return X[:, -1], nfev
+
+    sweep = _sweep(run, H, ref_at(H), e_hel(H), progress, "sampled solve_ivp RK45")
+    out["sweep"] = sweep
+    tol_samp = sweep[-1]["rtol"]
+    out["sampled_rtol"] = {"rtol": tol_samp, "meets": sweep[-1]["error"] <= e_hel(H),
+                           "loosest_tried": tol_samp == TOLERANCES[0]}  # fmt: skip
+    settings = [(tol_cont, "continuous equal accuracy"), (tol_samp, "sampled equal accuracy")]
+
+    rows: list[dict[str, Any]] = [{
+        "way": "heliafc", "blocks": "compiled", "setting": out["heliafc"]["method"],
+        "horizon_s": H, "error": e_hel(H), "heliafc_error": e_hel(H),
+        "wall_per_sim_s": hel_per_s, "ratio_vs_heliafc": 1.0,
+    }]  # fmt: skip
+
+    def add(way: str, blocks: str, tol: float, basis: str, T: float, final: np.ndarray,
+            wall: float, nfev: int | None) -> None:  # fmt: skip
+        rows.append({"way": way, "blocks": blocks, "method": "RK45", "rtol": tol,
+                     "setting": f"RK45, rtol = atol = {tol:.0e} ({basis})", "horizon_s": T,
+                     "error": _state_error(final, ref_at(T)), "heliafc_error": e_hel(T),
+                     "nfev": nfev, "wall_s": wall, "wall_per_sim_s": wall / T,
+                     "ratio_vs_heliafc": wall / T / hel_per_s})  # fmt: skip
+
+    for tol, basis in settings:
+        progress(f"sampled solve_ivp RK45 rtol {tol:.0e}")
+        t0 = time.perf_counter()
+        _, X, nfev = sampled_solve_ivp_response(loop, H, "RK45", tol)
+        add("solve_ivp", "compiled", tol, basis, H, X[:, -1], time.perf_counter() - t0, nfev)
+    plant = python_control_plant(loop)
+    sampled_python_control_response(loop, 2 * loop.h, plant=plant)  # warm (first-call costs)
+    for tol, basis in settings:
+        progress(f"sampled python-control RK45 rtol {tol:.0e}")
+        loop.n_rhs = 0
+        t0 = time.perf_counter()
+        _, X = sampled_python_control_response(loop, Hpc, "RK45", tol, plant=plant)
+        add("python_control", "compiled", tol, basis, Hpc, X[:, -1], time.perf_counter() - t0,
+            loop.n_rhs)  # fmt: skip
+
+    progress("sampled, plain-Python blocks (subprocess)")
+    plain_rows = [[w, "RK45", tol] for w in ("solve_ivp", "python_control") for tol, _ in settings]
+    spec = json.dumps({"T": Hp, "rows": plain_rows})
+    code = f"from heliafc.experiments.bench import _sampled_plain_probe; _sampled_plain_probe({spec!r})"
+    data = _run_probe(code, {PROBE_ENV: "1"})
+    out["plain_jit_disabled"] = data["jit_disabled"]
+    d = data["heliafc"]
+    rows.append({"way": "heliafc", "blocks": "plain", "setting": out["heliafc"]["method"],
+                 "horizon_s": Hp, "error": _state_error(np.array(d["final"]), ref_at(Hp)),
+                 "heliafc_error": e_hel(Hp), "wall_s": d["wall_s"],
+                 "wall_per_sim_s": d["wall_s"] / Hp,
+                 "ratio_vs_heliafc": d["wall_s"] / Hp / hel_per_s,
+                 "final_state_diff_vs_compiled": _state_error(np.array(d["final"]), Xh[idx[Hp]])})  # fmt: skip
+    for i, (way, _, tol) in enumerate(plain_rows):
+        d = data[str(i)]
+        add(way, "plain", tol, settings[i % 2][1], Hp, np.array(d["final"]), d["wall_s"], None)
+    out["rows"] = rows
     return out
 
 
@@ -800,12 +1245,16 @@ class _Plan:
     plain_s: float
     plain_alt_s: float
     cont_s: float
+    samp_s: float = 2.0
+    samp_pc_s: float = 1.0
+    samp_plain_s: float = 0.5
 
 
 def _plan(quick: bool, workers: int) -> _Plan:
     if quick:
         return _Plan(headline_s=10.0, repeat=2, batch_runs=8, batch_s=1.0, workers=workers,
-                     acc_horizon=0.2, pc_horizon=0.1, plain_s=0.02, plain_alt_s=0.01, cont_s=10.0)  # fmt: skip
+                     acc_horizon=0.2, pc_horizon=0.1, plain_s=0.02, plain_alt_s=0.01, cont_s=10.0,
+                     samp_s=0.2, samp_pc_s=0.05, samp_plain_s=0.02)  # fmt: skip
     return _Plan(headline_s=100.0, repeat=5, batch_runs=64, batch_s=100.0, workers=workers,
                  acc_horizon=2.0, pc_horizon=1.0, plain_s=0.5, plain_alt_s=0.5, cont_s=100.0)  # fmt: skip
 
@@ -893,6 +1342,11 @@ def run_benchmarks(
                 res["plain_python"] = _measure_plain(
                     h, plan.plain_s, plan.plain_alt_s, chosen, sampled_per_s, cont_per_s
                 )
+            elif stage == "sampled":
+                res["sampled"] = _measure_sampled(
+                    h, plan, res.get("alternatives", {}).get("chosen", {}),
+                    lambda text: update(f"sampled: {text}", False),
+                )  # fmt: skip
             else:
                 raise ValueError(f"unknown stage {stage!r} (allowed: {', '.join(STAGES)})")
             update(f"{stage} done", True)
@@ -1061,7 +1515,64 @@ def markdown_report(res: dict[str, Any]) -> str:
             f"| {_f(p['continuous']['final_state_diff_vs_compiled'])} |",
             "",
         ]
+    if "sampled" in res:
+        lines += _sampled_report(res["sampled"])
     return "\n".join(lines)
+
+
+def _sampled_report(sm: dict[str, Any]) -> list[str]:
+    labels = {
+        ("heliafc", "compiled"): "heliafc `simulate` (compiled), default sampled mode",
+        ("heliafc", "plain"): "heliafc `simulate` as plain Python (NUMBA_DISABLE_JIT=1)",
+        ("solve_ivp", "compiled"): "solve_ivp restarted every sample, Python rhs",
+        ("solve_ivp", "plain"): "solve_ivp restarted every sample, plain-Python rhs",
+        ("python_control", "compiled"): "python-control `input_output_response` per sample",
+        ("python_control", "plain"): "python-control per sample, plain-Python blocks",
+    }
+    ref = sm["reference"]
+    lines = [
+        f"### Sampled closed loop (heliafc's default), other ways ({sm['closed_loop']})",
+        "",
+        f"Error: {sm['error_metric']} (heliafc with dt = 0.1 ms and the same 1 kHz controller "
+        f"agrees with that reference to {_f(ref['heliafc_dt_1e-4_max_diff'])} over "
+        f"{_f(sm['horizon_s'])} s), at the end of each row's run. Ratio: wall time per "
+        "simulated second / heliafc's (compiled, sampled mode, same loop, "
+        f"{_f(sm['heliafc']['timing_duration_s'])} s run). RK45 tolerances: "
+        f"{sm['continuous_rtol']['rtol']:.0e} is the continuous-loop equal-accuracy choice "
+        f"({sm['continuous_rtol']['source']}); {sm['sampled_rtol']['rtol']:.0e} is the loosest "
+        "tolerance whose error on this sampled loop is at most heliafc's"
+        + (" (the loosest tried)" if sm["sampled_rtol"]["loosest_tried"] else "")
+        + ("" if sm["sampled_rtol"]["meets"] else " (none met it; tightest tried)")
+        + f". Final state of this loop minus the continuous loop's at {_f(sm['horizon_s'])} s: "
+        f"{_f(sm['sampled_vs_continuous_loop_final_diff'])}.",
+        "",
+        "| way | setting | run | final-state error | wall per simulated s | ratio |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in sm["rows"]:
+        err = _f(r["error"])
+        if r["way"] != "heliafc" or r["blocks"] != "compiled":
+            err += f" (heliafc {_f(r['heliafc_error'])})"
+        if "final_state_diff_vs_compiled" in r:
+            err += f"; vs compiled {_f(r['final_state_diff_vs_compiled'])}"
+        lines.append(
+            f"| {labels[(r['way'], r['blocks'])]} | {r['setting']} | {_f(r['horizon_s'])} s "
+            f"| {err} | {_f(r['wall_per_sim_s'])} s | {_f(r['ratio_vs_heliafc'])} |"
+        )
+    lines += [
+        "",
+        "Tolerance sweep (solve_ivp RK45 restarted every sample, loosest first, stopped at "
+        "equal accuracy):",
+        "",
+        "| rtol | error | rhs evaluations | wall per simulated s |",
+        "|---|---|---|---|",
+    ]
+    for e in sm["sweep"]:
+        lines.append(
+            f"| {e['rtol']:.0e} | {_f(e['error'])} | {e['nfev']} | {_f(e['wall_per_sim_s'])} s |"
+        )
+    lines.append("")
+    return lines
 
 
 # ---------------------------------------------------------------------------
@@ -1110,6 +1621,15 @@ def _summary(res: dict[str, Any]) -> str:
         out.append(
             f"plain Python: {_f(res['plain_python']['sampled']['ratio_vs_heliafc'])}x slower"
         )
+    if "sampled" in res:
+        for r in res["sampled"]["rows"]:
+            if r["way"] == "heliafc" and r["blocks"] == "compiled":
+                continue
+            out.append(
+                f"sampled loop, {r['way']} ({r['blocks']}) {r['setting']}: "
+                f"{_f(r['ratio_vs_heliafc'])}x slower, error {_f(r['error'])} "
+                f"(heliafc {_f(r['heliafc_error'])})"
+            )
     return "\n".join(out)
 
 

@@ -78,8 +78,8 @@ CLAIM_RULES = {
     "E_yaw ratio within [0.5, 2] ('almost the same')",
     "exp5": "E_pos ratio >= 2.25 and E_yaw ratio >= 8.9 (at least half the paper's 4.5x and 17.8x)",
     "tilt": "mean |roll| and mean |pitch| over 50-60 s of experiment 2 (the x and y 50 N steps "
-    "on, the z step not yet: a level-thrust tilt of atan(50/(m g)) = 0.49 rad per axis) within "
-    "[0.35, 0.65] rad for both controllers",
+    "on, the z step not yet: holding them needs a pitch of atan(50/(m g)) = 0.49 rad and a roll "
+    "of about 0.43 rad) within [0.35, 0.65] rad for both controllers",
     "saturation": "each saturated AFC run (exp2-5) stays ok, its steady position error is at "
     "most 2x the unsaturated AFC run's + 0.01 m and its steady yaw error at most 2x + 0.01 rad",
 }
