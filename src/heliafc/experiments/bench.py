@@ -18,7 +18,17 @@ so that the ratios hold on a noisy machine:
   with a Python right-hand side, (3) this project's kernel run as plain Python
   (``NUMBA_DISABLE_JIT=1``, in a subprocess). Each alternative prints its
   final-state difference from a tight reference (DOP853, rtol = atol = 1e-12)
-  next to that of heliafc's RK4 at 1 ms.
+  next to that of heliafc's RK4 at 1 ms;
+- (stage ``sampled``) the *sampled* closed loop, heliafc's default and the
+  paper's setting (controller at 1 kHz, zero-order hold, exact ZOH prefilter
+  update; no noise, sine force from t = 0), done with ``solve_ivp`` restarted
+  at every sample (:func:`sampled_solve_ivp_response`; RK45 at the continuous
+  equal-accuracy tolerance and at the loosest tolerance matching heliafc's
+  error on this loop), with python-control, one ``input_output_response`` of
+  the plant per sample (:func:`sampled_python_control_response`; python-control
+  cannot interconnect a continuous plant with a discrete-time controller), and
+  with heliafc's ``simulate``; compiled and plain-Python building blocks; errors
+  against ``solve_ivp`` DOP853 rtol = atol = 1e-12 restarted at every sample.
 
 "Equal accuracy": for each ``solve_ivp`` method the loosest tolerance
 (rtol = atol, half decades from 1e-3) whose final-state error over the accuracy
@@ -71,14 +81,19 @@ from heliafc.sim.simulate import controller_arrays, simulate
 __all__ = [
     "STAGES",
     "ClosedLoop",
+    "SampledLoop",
     "add_bench_arguments",
     "comparison_config",
     "headline_config",
     "main_bench",
     "markdown_report",
+    "python_control_plant",
     "python_control_response",
     "python_control_system",
     "run_benchmarks",
+    "sampled_config",
+    "sampled_python_control_response",
+    "sampled_solve_ivp_response",
     "solve_ivp_response",
 ]
 
