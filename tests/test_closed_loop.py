@@ -229,3 +229,56 @@ def test_measurement_noise_variance_and_hold(rate: float | None) -> None:
         assert changes.size == n.shape[0] - 2
     else:
         assert np.all(changes % 50 == 0) and changes.size == 20.0 * 20 - 1
+
+
+@pytest.mark.parametrize("rate", [1000.0, None])
+def test_thrust_through_zero_is_reported_singular(rate: float | None) -> None:
+    """A 300 N upward push on a vehicle hovering at its set-point: the controller's thrust
+    must fall through zero, where B of Eq. (19) loses rank; the run ends with that reason."""
+    cfg = SimConfig(
+        controller="hinf",
+        plant="design",
+        duration=5.0,
+        control_rate=rate,
+        initial_position=(0.0, 0.0, 0.0),
+        initial_yaw=0.0,
+        accel_noise_variance=0.0,
+        disturbances=(DisturbanceSpec("force_step", 1.0, (0.0, 0.0, -300.0)),),
+    )
+    r = simulate(H, cfg)
+    assert r.status is Status.DIVERGED and r.exit is ExitReason.SINGULAR_CONTROL
+    assert 1.0 < r.t_end < 2.0
+    assert np.all(np.isfinite(r.state))
+
+
+def test_index_E_equals_eq72_over_the_recorded_series() -> None:
+    cfg = SimConfig(controller="afc_hinf", duration=5.0)
+    r = simulate(H, cfg)
+    e_pos = np.linalg.norm(r.position_error, axis=1)
+    e_yaw = np.abs((r.euler[:, 2] - r.reference[:, 3] + np.pi) % (2 * np.pi) - np.pi)
+    assert r.metrics["E_position_m"] == pytest.approx(e_pos.mean(), rel=1e-12)  # Eq. (72)
+    assert r.metrics["E_yaw_rad"] == pytest.approx(e_yaw.mean(), rel=1e-12)
+    assert r.metrics["max_abs_roll_rad"] == pytest.approx(np.abs(r.euler[:, 0]).max(), rel=1e-12)
+
+
+@pytest.mark.parametrize("saturate", [False, True])
+def test_afc_rejection_in_continuous_mode(saturate: bool) -> None:
+    """The same constant force and moment as the sampled tests, controller continuous; with
+    the limits (75) on, the inputs stay inside them and the rejection still holds."""
+    dist = (
+        DisturbanceSpec("force_step", 0.0, (20.0, -10.0, 5.0)),
+        DisturbanceSpec("moment_step", 0.0, (1.0, 0.5, 0.3)),
+    )
+    # from 0.3 m off (the 1 m step of the paper saturates the design plant, which lacks the
+    # T_M h_M part of the truth's flapping moment, into a flip)
+    cfg = SimConfig(
+        controller="afc_hinf", duration=40.0, control_rate=None, disturbances=dist,
+        initial_position=(0.3, 0.3, 0.3), saturate=saturate, **QUIET,
+    )  # fmt: skip
+    r = simulate(H, cfg)
+    assert r.status is Status.OK
+    assert np.abs(r.position_error[-1]).max() < 1e-4 and abs(r.euler[-1, 2]) < 1e-4
+    if saturate:
+        lo, hi = H.limits.lower, H.limits.upper
+        assert np.all(r.inputs >= lo - 1e-12) and np.all(r.inputs <= hi + 1e-12)
+        assert np.any(np.isclose(r.inputs, lo) | np.isclose(r.inputs, hi))  # limits were hit

@@ -286,3 +286,10 @@ def test_summary_report_runs() -> None:
     assert text.count("Theorem 1: PASS") == 4
     assert text.count("Theorem 1: FAIL") == len(gains.COUNTER_EXAMPLES)
     assert synth.K1.shape == (3, 12) and synth.K2.shape == (1, 2)
+
+
+def test_infeasible_gamma_raises_instead_of_returning_an_uncertified_gain() -> None:
+    """At gamma = 0.01 the position LMI has no solution; the solver's inaccurate point gives
+    an unstable K, which synthesize must refuse."""
+    with pytest.raises(RuntimeError, match="no gain is certified"):
+        synthesize(position_channel(), gamma=0.01)

@@ -709,6 +709,10 @@ class SynthesisResult:
     lmi_max_eig: float
 
 
+#: Largest eigenvalue of the left side of (55) accepted at the solver's point.
+_LMI_TOL = 1e-4
+
+
 def _solve(prob: object) -> str:
     """Solve with Clarabel, falling back to SCS; return the solver name used."""
     import cvxpy as cp
@@ -792,7 +796,8 @@ def synthesize(
     Raises
     ------
     RuntimeError
-        If no solver finds a solution.
+        If no solver finds a solution, or the solver's point violates (55) by
+        more than 1e-4 or fails the independent check of :func:`verify`.
 
     References
     ----------
@@ -835,6 +840,12 @@ def synthesize(
     peak = (
         math.sqrt(max(float(np.asarray(kappa.value)), 0.0)) if objective == "peak" else float("nan")
     )
+    if resid > _LMI_TOL or not verify(channel, K, gamma).passes:
+        raise RuntimeError(
+            f"LMI (55) for the {channel.name} channel at gamma = {gamma:g}: the solver's point "
+            f"({solver}, {prob.status}) violates (55) by {resid:.3g} or fails Theorem 1; "
+            "no gain is certified (try a larger gamma)"
+        )
     return SynthesisResult(
         channel=channel.name,
         K=_frozen(K),

@@ -15,11 +15,16 @@ import numpy as np
 from heliafc._jit import jit
 from heliafc.control.feedback_linearization import error_states, fl_terms, solve4, wrap_angle
 from heliafc.control.inverse_aero import inverse_aero
-from heliafc.model.layout import P_IXX, P_IYY, P_IZZ, S_L1, S_M1, S_N2, S_TT1
+from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M, S_L1, S_M1, S_N2, S_TT1
 
 __all__ = ["CTRL_AFC", "CTRL_HINF", "CTRL_TRIM", "control_output"]
 
 CTRL_TRIM, CTRL_HINF, CTRL_AFC = 0, 1, 2
+
+# Eq. (19) is treated as singular below this fraction of the hover thrust m g, or when
+# |cos(pitch)| < cos(85 deg) (the B1 columns of the moments scale with T_M, B2 with sec(theta)).
+_MIN_THRUST_FRACTION = 1e-3
+_MIN_COS_PITCH = math.cos(math.radians(85.0))
 
 # PD attitude hold of the trim placeholder: natural frequency (rad/s), damping.
 _TRIM_WN, _TRIM_ZETA = 6.0, 0.8
@@ -64,6 +69,8 @@ def control_output(
         u[2] = u_trim[2]
         u[3] = u_trim[3] + N / (P[S_N2] * P[S_TT1])
         return True, 0.0
+    if not TM > _MIN_THRUST_FRACTION * P[P_M] * P[P_G] or abs(math.cos(theta)) < _MIN_COS_PITCH:
+        return False, 0.0  # B of Eq. (19) is (near) singular: T_M ~ 0 or pitch ~ 90 deg
     ex = work[0:12]
     ey = work[12:14]
     A = work[14:18]
@@ -81,6 +88,7 @@ def control_output(
     if not solve4(B, rhs, sol, work45):
         return False, 0.0
     inverse_aero(P, TM, sol[1], sol[2], sol[3], u)  # Eq. (31)
-    if not (math.isfinite(u[0]) and math.isfinite(u[3])):
-        return False, 0.0
+    for i in range(4):
+        if not math.isfinite(u[i]):
+            return False, 0.0
     return True, sol[0]

@@ -19,8 +19,7 @@ STATE_NAMES = (
     "x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3", "p", "q", "r",
 )  # fmt: skip
 
-# --- inputs ----------------------------------------------------------------
-U_A1S, U_B1S, U_THM, U_THT = 0, 1, 2, 3
+# --- inputs: (a1s, b1s, theta_M, theta_T), rad, in the order of INPUT_NAMES --
 N_INPUT = 4
 
 # --- parameter vector ------------------------------------------------------

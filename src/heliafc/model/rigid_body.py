@@ -16,7 +16,6 @@ from heliafc._jit import jit
 __all__ = [
     "euler_from_rot",
     "euler_to_quat",
-    "quat_derivative",
     "quat_to_rot",
     "rot_from_quat",
 ]
@@ -60,13 +59,3 @@ def euler_to_quat(phi: float, theta: float, psi: float, q: np.ndarray) -> None:
     q[1] = sr * cp * cy - cr * sp * sy
     q[2] = cr * sp * cy + sr * cp * sy
     q[3] = cr * cp * sy - sr * sp * cy
-
-
-@jit
-def quat_derivative(q: np.ndarray, w: np.ndarray, dq: np.ndarray) -> None:
-    """q' = q (x) [0, w] / 2, the quaternion form of R' = R w^ (Eq. 1)."""
-    p, qq, r = w[0], w[1], w[2]
-    dq[0] = 0.5 * (-q[1] * p - q[2] * qq - q[3] * r)
-    dq[1] = 0.5 * (q[0] * p + q[2] * r - q[3] * qq)
-    dq[2] = 0.5 * (q[0] * qq + q[3] * p - q[1] * r)
-    dq[3] = 0.5 * (q[0] * r + q[1] * qq - q[2] * p)

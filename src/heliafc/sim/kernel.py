@@ -15,7 +15,7 @@ from heliafc._jit import jit
 from heliafc.control.estimate import estimate_disturbance
 from heliafc.control.feedback_linearization import wrap_angle
 from heliafc.control.law import CTRL_AFC, control_output
-from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO
+from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO, X_OMEGA, X_QUAT
 from heliafc.model.plant import plant_rhs
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 
@@ -34,6 +34,11 @@ __all__ = [
 ST_OK, ST_NONFINITE, ST_POSITION, ST_ATTITUDE, ST_SINGULAR = 0, 1, 2, 3, 4
 POSITION_LIMIT = 1000.0  # m
 ATTITUDE_LIMIT = math.radians(85.0)  # rad, |roll| and |pitch|
+
+# Scratch vector ``ws``: offsets of its parts (control law, AFC inputs v~, plant
+# right-hand side, disturbance estimate and its work space).
+W_CTRL, W_VT, W_PLANT, W_DELTA, W_EST = 0, 26, 30, 39, 46
+W_SIZE = 50
 
 # Layout of the metrics vector.
 M_E_POS, M_E_YAW, M_COUNT, M_MAX_ROLL, M_MAX_PITCH = 0, 1, 2, 3, 4
@@ -107,28 +112,39 @@ def _closed_loop_rhs(
     x = X[0:N_STATE]
     zp = X[N_STATE + 2 : N_STATE + 2 + nzp]
     zy = X[N_STATE + 2 + nzp :]
-    quat_to_rot(x[6:10], R)
+    quat_to_rot(x[X_QUAT : X_QUAT + 4], R)
     phi, theta, psi = euler_from_rot(R)
-    vt = ws[40:44]
+    vt = ws[W_VT : W_VT + 4]
     vt[:] = 0.0
     if ctrl_kind == CTRL_AFC:
         _matvec(Czp, zp, vt[0:3])  # v~1
         _matvec(Czy, zy, vt[3:4])  # v~2
     ok, TMdd = control_output(
         Pc, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
-        ref, K1, K2, u_trim, ws[0:26], B44, W45, u_cmd,
+        ref, K1, K2, u_trim, ws[W_CTRL : W_CTRL + 26], B44, W45, u_cmd,
     )  # fmt: skip
     if not ok:
         return False
     _saturate(P, saturate, u_cmd, u)
-    plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, ws[44:70], R, dX, acc)
+    plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, ws[W_PLANT : W_PLANT + 9], R, dX, acc)
     for i in range(6):
         acc[i] += noise[i]
     dX[N_STATE] = X[N_STATE + 1]
     dX[N_STATE + 1] = TMdd
     if ctrl_kind == CTRL_AFC:
-        delta = ws[70:77]
-        estimate_disturbance(Pc, acc, R, phi, theta, x[10:13], X[N_STATE], u, ws[77:81], delta)
+        delta = ws[W_DELTA : W_DELTA + 7]
+        estimate_disturbance(
+            Pc,
+            acc,
+            R,
+            phi,
+            theta,
+            x[X_OMEGA : X_OMEGA + 3],
+            X[N_STATE],
+            u,
+            ws[W_EST : W_EST + 4],
+            delta,
+        )
         _affine(Azp, zp, Bzp, delta[0:6], dX[N_STATE + 2 : N_STATE + 2 + nzp])
         _affine(Azy, zy, Bzy, delta[6:7], dX[N_STATE + 2 + nzp :])
     else:
@@ -162,7 +178,7 @@ def _check(x: np.ndarray, R: np.ndarray) -> int:
             return ST_NONFINITE
     if abs(x[0]) > POSITION_LIMIT or abs(x[1]) > POSITION_LIMIT or abs(x[2]) > POSITION_LIMIT:
         return ST_POSITION
-    quat_to_rot(x[6:10], R)
+    quat_to_rot(x[X_QUAT : X_QUAT + 4], R)
     phi, theta, _ = euler_from_rot(R)
     if abs(phi) >= ATTITUDE_LIMIT or abs(theta) >= ATTITUDE_LIMIT:
         return ST_ATTITUDE
@@ -240,7 +256,7 @@ def run_kernel(
     k3 = np.zeros(nX)
     k4 = np.zeros(nX)
     Xs = np.zeros(nX)
-    ws = np.zeros(96)
+    ws = np.zeros(W_SIZE)
     wp = np.zeros(9)  # plant_rhs scratch
     R = np.zeros((3, 3))
     B44 = np.zeros((4, 4))
@@ -253,7 +269,6 @@ def run_kernel(
     delta = np.zeros(7)
     vt = np.zeros(4)
     ztmp = np.zeros(max(nzp, nzy) + 1)
-    zero6 = np.zeros(6)
     for i in range(4):
         metrics[M_UMIN + i] = math.inf
         metrics[M_UMAX + i] = -math.inf
@@ -264,7 +279,7 @@ def run_kernel(
         t = k * dt
         # --- controller -----------------------------------------------------
         if continuous:
-            nz = noise[k] if k < noise.shape[0] else zero6
+            nz = noise[k]
             ok = _closed_loop_rhs(
                 t, X, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist, K1, K2,
                 u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u, acc, k1,
@@ -283,8 +298,8 @@ def run_kernel(
             phi, theta, psi = euler_from_rot(R)
             vt[:] = 0.0
             if ctrl_kind == CTRL_AFC:
-                estimate_disturbance(Pc, acc_meas, R, phi, theta, x[10:13], X[N_STATE], u,
-                                     ws[77:81], delta)  # fmt: skip
+                estimate_disturbance(Pc, acc_meas, R, phi, theta, x[X_OMEGA : X_OMEGA + 3], X[N_STATE], u,
+                                     ws[W_EST : W_EST + 4], delta)  # fmt: skip
                 zp = X[N_STATE + 2 : N_STATE + 2 + nzp]
                 zy = X[N_STATE + 2 + nzp :]
                 _matvec(Czp, zp, vt[0:3])
@@ -295,7 +310,7 @@ def run_kernel(
                 zy[:] = ztmp[0:nzy]
             ok, TMdd = control_output(
                 Pc, ctrl_kind, x, R, phi, theta, psi, X[N_STATE], X[N_STATE + 1], vt[0:3], vt[3],
-                ref, K1, K2, u_trim, ws[0:26], B44, W45, u_cmd,
+                ref, K1, K2, u_trim, ws[W_CTRL : W_CTRL + 26], B44, W45, u_cmd,
             )  # fmt: skip
             if not ok:
                 status = ST_SINGULAR
@@ -305,7 +320,7 @@ def run_kernel(
             X[N_STATE] += X[N_STATE + 1] * h + 0.5 * TMdd * h * h  # T_M'' held over the sample
             X[N_STATE + 1] += TMdd * h
         # --- record and metrics ---------------------------------------------
-        quat_to_rot(X[6:10], R)
+        quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
         _update_metrics(X, ref, R, u, metrics)
         if record_every > 0 and k % record_every == 0:
             out_t[n_rec] = t
@@ -317,7 +332,7 @@ def run_kernel(
             break
         # --- RK4 step -------------------------------------------------------
         if continuous:
-            nz = noise[k] if k < noise.shape[0] else zero6
+            nz = noise[k]
             for i in range(nX):
                 Xs[i] = X[i] + 0.5 * dt * k1[i]
             ok2 = _closed_loop_rhs(

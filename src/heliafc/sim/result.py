@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from heliafc.model.layout import STATE_NAMES
 from heliafc.params import INPUT_NAMES
 from heliafc.sim.config import SimConfig
 
@@ -39,7 +40,7 @@ class ExitReason(enum.IntEnum):
 _DESCRIPTIONS = {
     ExitReason.COMPLETED: "",
     ExitReason.NONFINITE: "state became NaN or inf",
-    ExitReason.POSITION_ENVELOPE: "left the envelope: |position| > 1 km",
+    ExitReason.POSITION_ENVELOPE: "left the envelope: |x|, |y| or |z| > 1 km",
     ExitReason.ATTITUDE_ENVELOPE: "left the envelope: |roll| or |pitch| >= 85 deg",
     ExitReason.SINGULAR_CONTROL: "feedback linearization singular (B of Eq. 19 not invertible)",
 }
@@ -120,10 +121,8 @@ class Result:
         """Named time series (for NPZ files and data frames)."""
         e = self.euler
         cols: dict[str, np.ndarray] = {"t": self.t}
-        for i, n in enumerate(("x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3")):
+        for i, n in enumerate(STATE_NAMES):
             cols[n] = self.state[:, i]
-        for i, n in enumerate(("p", "q", "r")):
-            cols[n] = self.state[:, 10 + i]
         for i, n in enumerate(("phi", "theta", "psi")):
             cols[n] = e[:, i]
         for i, n in enumerate(INPUT_NAMES):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from functools import lru_cache
 from typing import Any
 
@@ -35,21 +36,38 @@ __all__ = ["ControllerArrays", "controller_arrays", "simulate", "steps"]
 _EMPTY2 = np.zeros((0, 0))
 
 
+#: Largest run accepted, in RK4 steps (1e5 simulated seconds at 1 ms).
+MAX_STEPS = 10**8
+#: Largest recorded time series accepted, in rows (about 4 GB; use ``record_every``).
+MAX_RECORDED_ROWS = 2 * 10**7
+
+
 def steps(config: SimConfig) -> tuple[int, int]:
     """(number of RK4 steps, steps per controller sample); 0 per sample when continuous.
 
     Raises ValueError when the duration or the control period is not a whole
-    number of steps.
+    number of steps, or the run exceeds :data:`MAX_STEPS` steps or
+    :data:`MAX_RECORDED_ROWS` recorded rows.
     """
+    if not (math.isfinite(config.dt) and math.isfinite(config.duration)):
+        raise ValueError("dt and duration must be finite")
     if not (config.dt > 0.0 and config.duration > 0.0):
         raise ValueError("dt and duration must be > 0")
-    n = round(config.duration / config.dt)
+    ratio = config.duration / config.dt
+    if not ratio <= MAX_STEPS:
+        raise ValueError(f"duration / dt = {ratio:.3g} steps exceeds the limit of {MAX_STEPS}")
+    n = round(ratio)
     if abs(n * config.dt - config.duration) > 1e-9 * config.duration:
         raise ValueError(f"dt = {config.dt} does not divide duration = {config.duration}")
+    if config.record_every > 0 and n // config.record_every + 1 > MAX_RECORDED_ROWS:
+        raise ValueError(
+            f"recording every {config.record_every} step(s) keeps {n // config.record_every + 1} "
+            f"rows, more than {MAX_RECORDED_ROWS}; raise record_every (0 keeps none)"
+        )
     if config.control_rate is None:
         return n, 0
-    if not config.control_rate > 0.0:
-        raise ValueError("control_rate must be > 0")
+    if not (math.isfinite(config.control_rate) and config.control_rate > 0.0):
+        raise ValueError("control_rate must be finite and > 0")
     per = 1.0 / (config.control_rate * config.dt)
     sps = round(per)
     if sps < 1 or abs(sps - per) > 1e-9 * per:
@@ -70,11 +88,25 @@ class ControllerArrays:
         self.yaw = tuple(np.ascontiguousarray(a, dtype=float) for a in yaw)
 
 
+def _gains_stamp(gains: str) -> float:
+    """Modification time of a gains file (0 for the named gain sets), so an edited file is
+    read again by :func:`controller_arrays`."""
+    if gains in ("paper", "synthesized"):
+        return 0.0
+    try:
+        return os.stat(gains).st_mtime
+    except OSError:
+        return 0.0
+
+
 @lru_cache(maxsize=16)
-def controller_arrays(controller: str, gains: str, sample_period: float | None) -> ControllerArrays:
+def controller_arrays(
+    controller: str, gains: str, sample_period: float | None, stamp: float = 0.0
+) -> ControllerArrays:
     """Gains (Eq. 66-67, synthesized, or a gains file) and AFC matrices (Eq. 68 + yaw prefilter).
 
-    The AFC system is z' = Az z + Bz Delta, v~ = Cz z; for a sampled
+    ``stamp`` only keys the cache (see :func:`_gains_stamp`). The AFC system is
+    z' = Az z + Bz Delta, v~ = Cz z; for a sampled
     controller its exact zero-order-hold discretization (Phi, Gamma) over one
     sample period is used.
     """
@@ -153,7 +185,7 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
     ref[3] = config.reference_yaw
 
     period = None if continuous else sps * config.dt
-    ca = controller_arrays(config.controller, config.gains, period)
+    ca = controller_arrays(config.controller, config.gains, period, _gains_stamp(config.gains))
     noise = _measurement_noise(config, n_steps, sps)
 
     rec = config.record_every
@@ -221,8 +253,11 @@ def _measurement_noise(config: SimConfig, n_steps: int, sps: int) -> np.ndarray:
     rng = np.random.default_rng(config.seed)
     if config.accel_noise_rate is None:
         return rng.normal(0.0, std, size=(n_meas, 6))
-    if not config.accel_noise_rate > 0.0:
-        raise ValueError("accel_noise_rate must be > 0")
+    meas_rate = 1.0 / (config.dt * max(sps, 1))
+    if not 0.0 < config.accel_noise_rate <= meas_rate * (1.0 + 1e-9):
+        raise ValueError(
+            f"accel_noise_rate must be > 0 and at most the measurement rate {meas_rate:g} Hz"
+        )
     t_meas = np.arange(n_meas) * (config.dt * max(sps, 1))
     idx = np.floor(t_meas * config.accel_noise_rate + 1e-9).astype(np.int64)
     draws = rng.normal(0.0, std, size=(int(idx[-1]) + 1, 6))
