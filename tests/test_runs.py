@@ -121,8 +121,9 @@ def test_saturated_run_respects_limits(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_full_length_paper_experiment_matches_recorded(tmp_path: Path) -> None:
-    """Full 100 s exp3 and exp5 (Tables 3-4, bemt rotor, seed 0): E within 5 % of the values
-    recorded in docs/reproduction.md for this version."""
+    """Full 100 s exp3 and exp5 (Tables 3-4, bemt rotor, seed 0): E equal to the values
+    recorded in docs/reproduction.md to 1e-6 relative (the runs are deterministic, so this is
+    far tighter than the 5 % the issue asks for)."""
     from heliafc.experiments.record import recorded_values
 
     recorded = recorded_values(Path(__file__).parents[1] / "docs" / "reproduction.md")
@@ -131,5 +132,5 @@ def test_full_length_paper_experiment_matches_recorded(tmp_path: Path) -> None:
         for ctrl in ("hinf", "afc_hinf"):
             ref = recorded[f"bemt/{exp}/{ctrl}"]
             got = summary["controllers"][ctrl]
-            assert got["E_position_m"] == pytest.approx(ref["E_position_m"], rel=0.05)
-            assert got["E_yaw_rad"] == pytest.approx(ref["E_yaw_rad"], rel=0.05)
+            assert got["E_position_m"] == pytest.approx(ref["E_position_m"], rel=1e-6)
+            assert got["E_yaw_rad"] == pytest.approx(ref["E_yaw_rad"], rel=1e-6)
