@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from heliafc.model.disturbance import DisturbanceSpec
+from heliafc.sim.reference import ReferenceSine
 
 __all__ = ["CONTROLLERS", "PLANTS", "ROTORS", "SimConfig"]
 
@@ -39,7 +40,11 @@ class SimConfig:
     initial_position, initial_yaw
         m (NED), rad. The vehicle starts level, at rest, with trimmed thrust.
     reference_position, reference_yaw
-        Constant set-point, m and rad.
+        Set-point, m and rad.
+    reference_sines
+        Sines added to the set-point (circles, figure-eights, oscillations), with
+        the derivatives the feedback linearization (19) needs
+        (:mod:`heliafc.sim.reference`).
     disturbances
         Force and moment disturbances, Eq. (70)-(74).
     accel_noise_variance : float
@@ -70,6 +75,7 @@ class SimConfig:
     initial_yaw: float = 0.1
     reference_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     reference_yaw: float = 0.0
+    reference_sines: tuple[ReferenceSine, ...] = field(default_factory=tuple)
     disturbances: tuple[DisturbanceSpec, ...] = field(default_factory=tuple)
     accel_noise_variance: float = 0.0231
     accel_noise_rate: float | None = None

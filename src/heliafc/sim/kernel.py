@@ -18,6 +18,7 @@ from heliafc.control.law import CTRL_AFC, control_output
 from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO, X_OMEGA, X_QUAT
 from heliafc.model.plant import plant_rhs
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
+from heliafc.sim.reference import reference_at
 
 __all__ = [
     "M_E_POS",
@@ -87,6 +88,8 @@ def _closed_loop_rhs(
     rotor_kind: int,
     ctrl_kind: int,
     saturate: bool,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
     ref: np.ndarray,
     dist: np.ndarray,
     K1: np.ndarray,
@@ -114,6 +117,7 @@ def _closed_loop_rhs(
     zy = X[N_STATE + 2 + nzp :]
     quat_to_rot(x[X_QUAT : X_QUAT + 4], R)
     phi, theta, psi = euler_from_rot(R)
+    reference_at(ref0, ref_sines, t, ref)
     vt = ws[W_VT : W_VT + 4]
     vt[:] = 0.0
     if ctrl_kind == CTRL_AFC:
@@ -208,7 +212,8 @@ def run_kernel(
     x0: np.ndarray,
     TM0: float,
     u0: np.ndarray,
-    ref: np.ndarray,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
     dist: np.ndarray,
     noise: np.ndarray,
     K1: np.ndarray,
@@ -229,6 +234,7 @@ def run_kernel(
     out_x: np.ndarray,
     out_u: np.ndarray,
     out_acc: np.ndarray,
+    out_ref: np.ndarray,
     metrics: np.ndarray,
 ) -> tuple[int, float, int]:
     """Simulate one closed-loop run; returns (status, time of the end, rows recorded).
@@ -264,6 +270,7 @@ def run_kernel(
     u_cmd = np.zeros(4)
     u = u0.copy()
     u_stage = np.zeros(4)  # inputs at the inner RK4 stages (continuous mode)
+    ref = np.zeros(18)  # reference and its derivatives at the current time
     acc = np.zeros(6)
     acc_meas = np.zeros(6)
     delta = np.zeros(7)
@@ -281,7 +288,7 @@ def run_kernel(
         if continuous:
             nz = noise[k]
             ok = _closed_loop_rhs(
-                t, X, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist, K1, K2,
+                t, X, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist, K1, K2,
                 u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u, acc, k1,
             )  # fmt: skip
             if not ok:
@@ -296,6 +303,7 @@ def run_kernel(
             for i in range(6):
                 acc_meas[i] = acc[i] + noise[s, i]
             phi, theta, psi = euler_from_rot(R)
+            reference_at(ref0, ref_sines, t, ref)
             vt[:] = 0.0
             if ctrl_kind == CTRL_AFC:
                 estimate_disturbance(Pc, acc_meas, R, phi, theta, x[X_OMEGA : X_OMEGA + 3], X[N_STATE], u,
@@ -321,12 +329,14 @@ def run_kernel(
             X[N_STATE + 1] += TMdd * h
         # --- record and metrics ---------------------------------------------
         quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
+        reference_at(ref0, ref_sines, t, ref)
         _update_metrics(X, ref, R, u, metrics)
         if record_every > 0 and k % record_every == 0:
             out_t[n_rec] = t
             out_x[n_rec, :] = X[0:N_STATE]
             out_u[n_rec, :] = u
             out_acc[n_rec, :] = acc_meas
+            out_ref[n_rec, :] = ref[0:4]
             n_rec += 1
         if k == n_steps:
             break
@@ -336,19 +346,19 @@ def run_kernel(
             for i in range(nX):
                 Xs[i] = X[i] + 0.5 * dt * k1[i]
             ok2 = _closed_loop_rhs(
-                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist,
                 K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k2,
             )  # fmt: skip
             for i in range(nX):
                 Xs[i] = X[i] + 0.5 * dt * k2[i]
             ok3 = _closed_loop_rhs(
-                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist,
                 K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k3,
             )  # fmt: skip
             for i in range(nX):
                 Xs[i] = X[i] + dt * k3[i]
             ok4 = _closed_loop_rhs(
-                t + dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref, dist,
+                t + dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist,
                 K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k4,
             )  # fmt: skip
             if not (ok2 and ok3 and ok4):

@@ -29,6 +29,7 @@ from heliafc.sim.kernel import (
     N_METRICS,
     run_kernel,
 )
+from heliafc.sim.reference import pack_reference
 from heliafc.sim.result import ExitReason, Result, Status
 
 __all__ = ["ControllerArrays", "controller_arrays", "simulate", "steps"]
@@ -180,9 +181,9 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
         u0 = u_trim.copy()
     else:
         u_trim = u0.copy()
-    ref = np.zeros(18)
-    ref[0:3] = config.reference_position
-    ref[3] = config.reference_yaw
+    ref0, ref_sines = pack_reference(
+        config.reference_position, config.reference_yaw, config.reference_sines
+    )
 
     period = None if continuous else sps * config.dt
     ca = controller_arrays(config.controller, config.gains, period, _gains_stamp(config.gains))
@@ -194,6 +195,7 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
     out_x = np.zeros((n_rec, N_STATE))
     out_u = np.zeros((n_rec, 4))
     out_acc = np.zeros((n_rec, 6))
+    out_ref = np.zeros((n_rec, 4))
     metrics = np.zeros(N_METRICS)
     kernel: Any = run_kernel  # numba dispatcher; typed by its Python signature
     status, t_end, n_done = kernel(
@@ -210,7 +212,8 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
         x0,
         mg,
         u0,
-        ref,
+        ref0,
+        ref_sines,
         pack_disturbances(config.disturbances),
         noise,
         ca.K1,
@@ -223,10 +226,10 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
         out_x,
         out_u,
         out_acc,
+        out_ref,
         metrics,
     )
     exit_reason = ExitReason(status)
-    ref_rows = np.tile(ref[0:4], (n_done, 1))
     return Result(
         config=config,
         status=Status.OK if exit_reason is ExitReason.COMPLETED else Status.DIVERGED,
@@ -235,7 +238,7 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
         t=out_t[:n_done],
         state=out_x[:n_done],
         inputs=out_u[:n_done],
-        reference=ref_rows,
+        reference=out_ref[:n_done],
         accel_measured=out_acc[:n_done],
         metrics=_metrics_dict(metrics),
     )
