@@ -45,6 +45,7 @@ class TraceLike(Protocol):
     state: np.ndarray
     euler: np.ndarray
     inputs: np.ndarray
+    reference: np.ndarray
 
 
 def _style(controller: str) -> dict[str, str]:
@@ -86,16 +87,22 @@ def response_figure(
     fig = Figure(figsize=(10, 7.5), layout="constrained")
     axes = fig.subplots(3, 2, sharex=True)
     panels = [
-        (0, 0, "North (m)", lambda tr: tr.state[:, 0]),
-        (1, 0, "East (m)", lambda tr: tr.state[:, 1]),
-        (2, 0, "Height (m)", lambda tr: -tr.state[:, 2]),
-        (0, 1, "phi (rad)", lambda tr: tr.euler[:, 0]),
-        (1, 1, "theta (rad)", lambda tr: tr.euler[:, 1]),
-        (2, 1, "psi (rad)", lambda tr: tr.euler[:, 2]),
+        (0, 0, "North (m)", lambda tr: tr.state[:, 0], lambda tr: tr.reference[:, 0]),
+        (1, 0, "East (m)", lambda tr: tr.state[:, 1], lambda tr: tr.reference[:, 1]),
+        (2, 0, "Height (m)", lambda tr: -tr.state[:, 2], lambda tr: -tr.reference[:, 2]),
+        (0, 1, "phi (rad)", lambda tr: tr.euler[:, 0], None),
+        (1, 1, "theta (rad)", lambda tr: tr.euler[:, 1], None),
+        (2, 1, "psi (rad)", lambda tr: tr.euler[:, 2], lambda tr: tr.reference[:, 3]),
     ]
-    for row, col, label, get in panels:
+    for row, col, label, get, get_ref in panels:
         ax = axes[row, col]
         lo, hi = np.inf, -np.inf
+        ref_tr = next((tr for tr in traces if len(tr.t) and len(tr.reference) == len(tr.t)), None)
+        if get_ref is not None and ref_tr is not None:
+            yr = get_ref(ref_tr)
+            if np.ptp(yr) > 0.0:  # a moving reference: draw it
+                t, y = _thin(ref_tr.t, yr)
+                ax.plot(t, y, color="0.5", linestyle="--", linewidth=0.8, label="reference")
         for tr in traces:
             if len(tr.t) == 0:
                 continue
