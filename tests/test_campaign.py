@@ -352,6 +352,36 @@ def test_dask_local_cluster_gives_the_same_table(
     assert cs.files["csv"].read_bytes() == (reference / "runs.csv").read_bytes()
 
 
+def test_unreachable_scheduler_leaves_out_untouched(
+    scenario: Any,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    pytest.importorskip("distributed")
+    import socket
+
+    from heliafc.experiments import campaign
+
+    with socket.socket() as sock:  # a port that was free a moment ago: nothing listens there
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT_S", 2.0)
+    out = tmp_path / "c"
+    with pytest.raises(CampaignError, match=f"--scheduler {address}: cannot connect"):
+        _campaign(scenario, out, executor="dask", scheduler=address)
+    assert not out.exists()
+    args = _args(runs=3, out=out, scheduler=address, no_progress=True)
+    assert main_montecarlo(args, run_fn=FakeSim()) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--scheduler" in err
+    assert not out.exists()
+    out.mkdir()  # an existing empty directory stays empty
+    assert main_montecarlo(args, run_fn=FakeSim()) == 2
+    assert list(out.iterdir()) == []
+
+
 # --- command line -----------------------------------------------------------
 
 

@@ -106,3 +106,92 @@ def test_reproduce_quick(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     report = (out / "report.md").read_text()
     assert "Quick run" in report and "reproduced" in report
     assert len(tables["claims"]) == 7
+
+
+def test_bad_run_override_names_the_option(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "o"
+    rc = main(["run", "exp1", "--out", str(out), "--duration", "1e12"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith("heliafc run: error: --duration 1e+12: ") and "'duration'" in err[0]
+    rc = main(["run", "exp1", "--out", str(out), "--duration", "1.0005", "--seed", "3"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "--duration 1.0005: " in err[0], err
+    rc = main(["run", "exp1", "--out", str(out), "--duration", "1", "--seed", str(2**63)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and f"--seed {2**63}: " in err[0], err
+    assert not out.exists()
+
+
+def test_bad_reproduce_duration_names_the_option(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "rep"
+    rc = main(["reproduce", "--out", str(out), "--duration", "1.0005", "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1, err
+    assert "error: --duration 1.0005: " in err[0] and "simulation.dt" in err[0]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["run", "exp1", "--out", "x", "--duration", "0"], "must be a finite number > 0, got '0'"),
+        (["run", "exp1", "--out", "x", "--duration", "abc"], "must be a number > 0, got 'abc'"),
+        (
+            ["run", "exp1", "--out", "x", "--duration", "inf"],
+            "must be a finite number > 0, got 'inf'",
+        ),
+        (["run", "exp1", "--out", "x", "--seed", "-1"], "must be an integer >= 0, got '-1'"),
+        (["run", "exp1", "--out", "x", "--seed", "1.5"], "must be an integer >= 0, got '1.5'"),
+        (["reproduce", "--out", "x", "--workers", "0"], "must be an integer >= 1, got '0'"),
+        (["synth", "--gamma", "nan"], "must be a finite number > 0, got 'nan'"),
+    ],
+)
+def test_number_options(argv: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].endswith(message), err
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ('{"K2": [true, 2]}', "K2 must hold numbers only, got true"),
+        ('{"K1": [[1, 2, "3", 4]]}', 'K1 must hold numbers only, got "3"'),
+        ('{"K2": [null, 2]}', "K2 must hold numbers only, got null"),
+        ('{"K2": [-4, -3], "gamma": false}', "gamma must hold numbers only, got false"),
+        ('{"K2": [-4, -3], "gamma": "2"}', 'gamma must hold numbers only, got "2"'),
+    ],
+)
+def test_gain_file_with_non_numbers_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, needle: str
+) -> None:
+    from heliafc.control.gains import GainFileError, load_gains
+
+    path = tmp_path / "g.json"
+    path.write_text(text)
+    with pytest.raises(GainFileError) as exc:
+        load_gains(path)
+    assert str(exc.value) == f"{path}: {needle}"
+    assert main(["synth", "--verify", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0] and needle in err[0], err
+
+
+def test_npz_gain_file_with_booleans_is_refused(tmp_path: Path) -> None:
+    import numpy as np
+
+    from heliafc.control.gains import GainFileError, load_gains
+
+    path = tmp_path / "g.npz"
+    np.savez(path, K2=np.array([True, False]))
+    with pytest.raises(
+        GainFileError, match=r"K2 must hold real numbers, got an array of dtype bool"
+    ):
+        load_gains(path)
+    np.savez(path, K2=np.array([-4, -3]), gamma=1.0)  # integers are numbers
+    assert load_gains(path).K2.tolist() == [[-4.0, -3.0]]

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from heliafc.params import ParameterError, load_helicopter, scalar_parameter_names
+from heliafc.params import ParameterError, load_helicopter, read_toml, scalar_parameter_names
 
 PAPER = (Path(__file__).parents[1] / "src/heliafc/data/paper.toml").read_text()
 
@@ -36,6 +36,8 @@ def _write(tmp_path: Path, text: str) -> Path:
         ("b1s = [-0.26, 0.26]", "b1s = [-0.26]", "limits.b1s"),
         ("Izz = 0.6306", "Izz = 0.6306\nmass = 3", "body.mass"),
         ("S_TM1 = 1777.0", 'S_TM1 = "big"', "simplified_aero.S_TM1"),
+        ("b = 2 ", "b = 2.5 ", "main_rotor.b"),
+        ("b = 2 ", "b = true ", "main_rotor.b"),
     ],
 )
 def test_invalid_values_are_refused_naming_the_field(
@@ -67,3 +69,34 @@ def test_user_file_roundtrip_and_replace(tmp_path: Path) -> None:
         h.replace(m=-2.0)
     assert "Ixx" in scalar_parameter_names() and "tail_Omega" in scalar_parameter_names()
     assert h.replace(g=9.8).g == 9.8
+
+
+@pytest.mark.parametrize(
+    ("blades", "ok"), [("0", False), ("-2", False), ("0.5", False), ("3", True)]
+)
+def test_tail_blades_must_be_a_positive_integer(tmp_path: Path, blades: str, ok: bool) -> None:
+    main, tail = PAPER.split("[tail_rotor]")
+    assert "b = 2 " in tail
+    path = _write(tmp_path, main + "[tail_rotor]" + tail.replace("b = 2 ", f"b = {blades} ", 1))
+    if ok:
+        assert load_helicopter(path).tail_rotor.b == float(blades)
+        return
+    with pytest.raises(ParameterError, match=r"field 'tail_rotor\.b' \(number of blades\)"):
+        load_helicopter(path)
+
+
+def test_read_toml_messages(tmp_path: Path) -> None:
+    assert read_toml("a = 1", "t.toml") == {"a": 1}
+    assert read_toml(_write(tmp_path, "a = 2"), "f.toml") == {"a": 2}
+    with pytest.raises(ParameterError, match=r"^t\.toml: invalid TOML \(.*\)$"):
+        read_toml("a = = 1", "t.toml")
+
+    class CallersError(ValueError):
+        pass
+
+    with pytest.raises(CallersError, match="^nope.toml: cannot read file"):
+        read_toml(tmp_path / "nope.toml", "nope.toml", CallersError)
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes('name = "caf\u00e9"'.encode("latin-1"))
+    with pytest.raises(ParameterError, match="not a UTF-8 text file"):
+        load_helicopter(latin)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -217,6 +218,70 @@ INVALID = [
         "model.helicopter",
         "body.m",
     ),
+    # run size: an overflowing step count, too many steps, too many recorded rows
+    ("duration-overflow", _edit("duration = 100.0", "duration = 1e308"), "duration", "at most"),
+    ("duration-too-long", _edit("duration = 100.0", "duration = 1e12"), "duration", "1e8 steps"),
+    ("dt-too-small", _edit("dt = 0.001", "dt = 1e-9"), "simulation.dt", "at least"),
+    (
+        "dt-overflow",
+        _edit("dt = 0.001", "dt = 1e-310"),
+        "simulation.dt",
+        "1e8 steps",
+    ),
+    (
+        "too-many-recorded-rows",
+        _edit("duration = 100.0", "duration = 100000.0"),
+        "simulation.record_every",
+        "record_every >= 6, or 0",
+    ),
+    (
+        "control-period-too-long",
+        _edit("control_rate = 1000.0", "control_rate = 1e-300"),
+        "simulation.control_rate",
+        "at least",
+    ),
+    (
+        "noise-rate-above-control-rate",
+        _edit(
+            "accel_noise_variance = 0.0231",
+            "accel_noise_variance = 0.0231\naccel_noise_rate = 2000",
+        ),
+        "sensors.accel_noise_rate",
+        "control_rate = 1000 Hz",
+    ),
+    (
+        "noise-rate-above-1/dt-continuous",
+        _edit(
+            "accel_noise_variance = 0.0231",
+            "accel_noise_variance = 0.0231\naccel_noise_rate = 1e12",
+        ).replace("control_rate = 1000.0", 'control_rate = "continuous"'),
+        "sensors.accel_noise_rate",
+        "1/dt",
+    ),
+    (
+        "initial-position-outside-envelope",
+        _edit("position = [1.0, 1.0, 1.0]", "position = [1e300, 2.0, 3.0]"),
+        "initial.position[0]",
+        "1000 m",
+    ),
+    (
+        "reference-position-on-envelope",
+        _edit("position = [0.0, 0.0, 0.0]", "position = [0.0, 0.0, -1000.0]"),
+        "reference.position[2]",
+        "1000 m",
+    ),
+    (
+        "gains-file-boolean",
+        _edit('gains = "paper"', 'gains = "bool_gains.json"'),
+        "controllers.gains",
+        "K2 must hold numbers only, got true",
+    ),
+    (
+        "helicopter-fractional-blades",
+        _edit('helicopter = "paper"', 'helicopter = "half_blade.toml"'),
+        "model.helicopter",
+        "main_rotor.b",
+    ),
 ]
 
 
@@ -227,6 +292,8 @@ def test_invalid_scenario_exit_2_one_line_nothing_written(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, field: str | None, word: str
 ) -> None:
     (tmp_path / "bad_heli.toml").write_text(_bad_helicopter())
+    (tmp_path / "bool_gains.json").write_text('{"K2": [true, 2]}')
+    (tmp_path / "half_blade.toml").write_text(_paper_text().replace("b = 2 ", "b = 2.5 ", 1))
     path = tmp_path / "scenario.toml"
     path.write_text(text)
     out = tmp_path / "out"
@@ -244,11 +311,14 @@ def test_invalid_scenario_exit_2_one_line_nothing_written(
     assert not out.exists()
 
 
-def _bad_helicopter() -> str:
+def _paper_text() -> str:
     from importlib import resources
 
-    text = resources.files("heliafc").joinpath("data/paper.toml").read_text()
-    return text.replace("m = 9.5 ", "m = -9.5 ", 1)
+    return resources.files("heliafc").joinpath("data/paper.toml").read_text()
+
+
+def _bad_helicopter() -> str:
+    return _paper_text().replace("m = 9.5 ", "m = -9.5 ", 1)
 
 
 def test_bad_helicopter_fixture_really_is_bad() -> None:
@@ -423,3 +493,50 @@ def test_noise_rate_field_reaches_the_simulation(tmp_path: Path) -> None:
     assert sc.accel_noise_rate == 20.0
     assert sc.sim_config("hinf").accel_noise_rate == 20.0
     assert sc.replace(seed=3).accel_noise_rate == 20.0  # survives the to_dict round trip
+
+
+def test_run_size_limits_are_those_of_the_simulation() -> None:
+    """The largest run a scenario accepts is one that simulate.steps() accepts, and one
+    step or one row more is refused by both (the two checks cannot drift apart)."""
+    from heliafc.sim.kernel import POSITION_LIMIT
+    from heliafc.sim.simulate import MAX_RECORDED_ROWS, MAX_STEPS, steps
+
+    dt = 0.001
+    base = {"simulation": {"dt": dt, "record_every": 0}}
+    biggest = parse_scenario({**base, "duration": MAX_STEPS * dt}, "big.toml")
+    assert steps(biggest.sim_config("hinf"))[0] == MAX_STEPS
+    with pytest.raises(ScenarioError, match="field 'duration'"):
+        parse_scenario({**base, "duration": (MAX_STEPS + 1) * dt}, "big.toml")
+    with pytest.raises(ValueError):
+        steps(dataclasses.replace(biggest.sim_config("hinf"), duration=(MAX_STEPS + 1) * dt))
+    rows = (MAX_RECORDED_ROWS - 1) * 4  # every 4th step: exactly MAX_RECORDED_ROWS rows
+    most = {"duration": rows * dt, "simulation": {"dt": dt, "record_every": 4}}
+    assert steps(parse_scenario(most, "rows.toml").sim_config("hinf"))[0] == rows
+    most["simulation"]["record_every"] = 3
+    with pytest.raises(ScenarioError, match="field 'simulation.record_every'"):
+        parse_scenario(most, "rows.toml")
+    inside = {"initial": {"position": [POSITION_LIMIT * (1 - 1e-9), 0.0, 0.0]}}
+    assert parse_scenario(inside, "p.toml").initial_position[0] < POSITION_LIMIT
+
+
+def test_noise_rate_equal_to_the_measurement_rate_is_allowed() -> None:
+    s = parse_scenario({"sensors": {"accel_noise_rate": 1000.0}}, "n.toml")
+    assert s.accel_noise_rate == 1000.0
+    cont = {"simulation": {"control_rate": "continuous", "dt": 0.002}}
+    s = parse_scenario({**cont, "sensors": {"accel_noise_rate": 500.0}}, "n.toml")
+    assert s.accel_noise_rate == 500.0
+
+
+def test_relative_gains_path_resolved_against_scenario(tmp_path: Path) -> None:
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    (sub / "g.json").write_text('{"K2": [-4.0, -3.0]}')
+    (sub / "s.toml").write_text('[controllers]\ngains = "g.json"\n')
+    assert load_scenario(sub / "s.toml").gains == str((sub / "g.json").resolve())
+
+
+def test_not_utf8_scenario(tmp_path: Path) -> None:
+    path = tmp_path / "latin1.toml"
+    path.write_bytes('name = "caf\u00e9"\n'.encode("latin-1"))
+    with pytest.raises(ScenarioError, match="not a UTF-8 text file"):
+        load_scenario(path)

@@ -29,6 +29,7 @@ __all__ = [
     "Rotor",
     "SimplifiedAero",
     "load_helicopter",
+    "read_toml",
 ]
 
 
@@ -288,8 +289,41 @@ def parse_helicopter(data: dict[str, Any], src: str) -> Helicopter:
         limits=_build(src, InputLimits, _table(src, data, "limits"), "limits", {}),
         source=src,
     )
+    for group in ("main_rotor", "tail_rotor"):
+        blades = getattr(h, group).b
+        if not (blades >= 1.0 and blades == math.floor(blades)):
+            raise ParameterError(
+                f"{src}: field '{group}.b' (number of blades) must be a positive integer, "
+                f"got {blades:g}"
+            )
     _validate(h, src)
     return h
+
+
+def read_toml(
+    source: str | Path, src: str, error: type[ValueError] = ParameterError
+) -> dict[str, Any]:
+    """Parse a TOML document: a file (``Path``) or its text (``str``).
+
+    ``src`` names the document in messages. Every problem raises ``error``
+    with one line: ``"<src>: cannot read file (...)"``, ``"<src>: not a UTF-8
+    text file"`` or ``"<src>: invalid TOML (...)"``.
+    """
+    if isinstance(source, Path):
+        try:
+            raw = source.read_bytes()
+        except OSError as exc:
+            raise error(f"{src}: cannot read file ({exc.strerror})") from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise error(f"{src}: not a UTF-8 text file") from None
+    else:
+        text = source
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{src}: invalid TOML ({' '.join(str(exc).split())})") from None
 
 
 def load_helicopter(source: str | Path = "paper") -> Helicopter:
@@ -302,16 +336,6 @@ def load_helicopter(source: str | Path = "paper") -> Helicopter:
     """
     if str(source) == "paper":
         text = resources.files("heliafc").joinpath("data/paper.toml").read_text()
-        src = "paper.toml"
-    else:
-        path = Path(source)
-        src = str(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ParameterError(f"{src}: cannot read file ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{src}: invalid TOML ({exc})") from None
-    return parse_helicopter(data, src)
+        return parse_helicopter(read_toml(text, "paper.toml"), "paper.toml")
+    path = Path(source)
+    return parse_helicopter(read_toml(path, str(path)), str(path))

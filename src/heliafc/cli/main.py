@@ -10,14 +10,19 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn, TypeVar
+
+if TYPE_CHECKING:
+    from heliafc.experiments.scenario import Scenario
 
 __all__ = ["build_parser", "main"]
 
 EXIT_OK = 0
 EXIT_USAGE = 2
+
+_N = TypeVar("_N", int, float)
 
 
 class UsageError(Exception):
@@ -31,34 +36,29 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())}\n")
 
 
-def _positive_float(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
-    if not x > 0.0 or x == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return x
+def _number_type(
+    kind: Callable[[str], _N], minimum: _N, *, exclusive: bool = False
+) -> Callable[[str], _N]:
+    """An argparse ``type``: text -> ``kind`` (int or float), finite and >= (or >) ``minimum``."""
+    bound = f"{'>' if exclusive else '>='} {minimum:g}"
+    what = f"an integer {bound}" if kind is int else f"a number {bound}"
+    out_of_range = what if kind is int else f"a finite number {bound}"
+
+    def parse(text: str) -> _N:
+        try:
+            x = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}") from None
+        if not (x > minimum if exclusive else x >= minimum) or x == float("inf"):
+            raise argparse.ArgumentTypeError(f"must be {out_of_range}, got {text!r}")
+        return x
+
+    return parse
 
 
-def _seed(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
-    return n
-
-
-def _workers(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
-    return n
+_positive_float = _number_type(float, 0.0, exclusive=True)
+_seed = _number_type(int, 0)
+_workers = _number_type(int, 1)
 
 
 def _check_out(path: Path) -> None:
@@ -75,20 +75,38 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from heliafc.experiments.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    changes: dict[str, Any] = {}
-    if args.duration is not None:
-        changes["duration"] = args.duration
-    if args.seed is not None:
-        changes["seed"] = args.seed
-    if args.rotor is not None:
-        changes["rotor"] = args.rotor
-    if changes:
-        scenario = scenario.replace(**changes)
+    scenario = _override(
+        scenario,
+        {
+            "duration": ("--duration", args.duration),
+            "seed": ("--seed", args.seed),
+            "rotor": ("--rotor", args.rotor),
+        },
+    )
     out = Path(args.out)
     _check_out(out)
     summary = run_scenario(scenario, out, progress=not args.no_progress)
     _print_summary(summary, out)
     return EXIT_OK
+
+
+def _override(scenario: Scenario, changes: dict[str, tuple[str, Any]]) -> Scenario:
+    """Apply command-line overrides ``{field: (option, value or None)}`` one by one.
+
+    A value the scenario refuses is reported against its option
+    (``"--duration 0.0015: exp1.toml: field 'simulation.dt': ..."``).
+    """
+    from heliafc.experiments.scenario import ScenarioError
+
+    for name, (option, value) in changes.items():
+        if value is None:
+            continue
+        try:
+            scenario = scenario.replace(**{name: value})
+        except ScenarioError as exc:
+            shown = f"{value:g}" if isinstance(value, float) else str(value)
+            raise UsageError(f"{option} {shown}: {exc}") from None
+    return scenario
 
 
 def _fmt(x: Any, digits: int = 4) -> str:
@@ -141,6 +159,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
     _check_out(out)
     rotors = ["bemt", "printed", "linear"] if args.rotor == "all" else [args.rotor]
+    if args.duration is not None:  # report a bad --duration against the option
+        from heliafc.experiments.paper import job_scenario, jobs_for
+
+        for job in jobs_for(rotors):
+            _override(job_scenario(job), {"duration": ("--duration", args.duration)})
     result = reproduce(
         out,
         rotors=rotors,

@@ -115,7 +115,30 @@ def paper_gains() -> GainSet:
     return GainSet(PAPER_K1.copy(), PAPER_K2.copy(), 1.0, "paper Eq. (66)-(67)")
 
 
+def _check_numeric(value: Any, where: str, name: str) -> None:
+    """Refuse booleans, strings, null and other non-numbers anywhere in a gain entry.
+
+    ``np.asarray(..., dtype=float)`` alone would turn ``true`` into 1.0 and
+    ``"2"`` into 2.0.
+    """
+    if isinstance(value, np.ndarray | np.generic):  # from .npz
+        if value.dtype.kind not in "iuf":
+            raise GainFileError(
+                f"{where}: {name} must hold real numbers, got an array of dtype {value.dtype}"
+            )
+        return
+    stack = [value]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, list | tuple):
+            stack.extend(item)
+        elif isinstance(item, bool) or not isinstance(item, int | float):
+            shown = json.dumps(item) if isinstance(item, bool | str | None) else repr(item)
+            raise GainFileError(f"{where}: {name} must hold numbers only, got {shown}")
+
+
 def _as_K1(value: Any, where: str) -> FloatArray:
+    _check_numeric(value, where, "K1")
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -128,6 +151,7 @@ def _as_K1(value: Any, where: str) -> FloatArray:
 
 
 def _as_K2(value: Any, where: str) -> FloatArray:
+    _check_numeric(value, where, "K2")
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -214,6 +238,8 @@ def load_gains(path: str | Path) -> GainSet:
     for name, K in (("K1", K1), ("K2", K2)):
         if not np.all(np.isfinite(K)):
             raise GainFileError(f"{where}: {name} has non-finite entries")
+    if "gamma" in data:
+        _check_numeric(data["gamma"], where, "gamma")
     try:
         gamma = float(data.get("gamma", 1.0))
     except (TypeError, ValueError) as exc:

@@ -732,6 +732,31 @@ def _pool_round(
                 tmp.unlink(missing_ok=True)
 
 
+#: Seconds to wait for a ``--scheduler`` to answer before giving up.
+SCHEDULER_TIMEOUT_S = 30.0
+
+
+def _connect_dask(scheduler: str | None) -> Any:
+    """A ``distributed.Client`` of ``scheduler``, or ``None`` without one (a local
+    cluster is started later, when there are runs to do).
+
+    Called before anything is written to the campaign directory, so that a
+    missing ``distributed`` or an unreachable scheduler leaves ``--out`` untouched.
+    """
+    try:
+        from distributed import Client
+    except ImportError:
+        raise CampaignError(
+            "--executor dask needs dask.distributed: pip install 'heliafc[cluster]'"
+        ) from None
+    if not scheduler:
+        return None
+    try:
+        return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise CampaignError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+
+
 def _execute_dask(
     plan: _Plan,
     todo: list[int],
@@ -739,7 +764,7 @@ def _execute_dask(
     out: Path,
     workers: int,
     chunk_size: int,
-    scheduler: str | None,
+    client: Any,
     progress: _Progress,
 ) -> None:
     """Dask execution: chunks as tasks; a chunk lost to dying workers is retried once, run by run.
@@ -749,23 +774,17 @@ def _execute_dask(
     ``KilledWorker``; the campaign then retries the chunk's runs one by one and
     records those that are lost again as ``failed``. Results travel back to
     this process, which writes the run files (workers need no shared disk).
+
+    ``client``: from :func:`_connect_dask` (closed here), or ``None`` to run on
+    a local cluster of ``workers`` processes started for the campaign.
     """
-    try:
-        from distributed import Client, LocalCluster
-        from distributed import as_completed as dask_as_completed
-        from distributed.scheduler import KilledWorker
-    except ImportError:
-        raise CampaignError(
-            "--executor dask needs dask.distributed: pip install 'heliafc[cluster]'"
-        ) from None
+    from distributed import Client, LocalCluster
+    from distributed import as_completed as dask_as_completed
+    from distributed.scheduler import KilledWorker
+
     runs_dir = out / RUNS_DIR
     cluster = None
-    if scheduler:
-        try:
-            client = Client(scheduler, timeout=30)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise CampaignError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
-    else:
+    if client is None:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
         client = Client(cluster)
     futures: dict[Any, tuple[list[int], bool]] = {}
@@ -1214,22 +1233,28 @@ def run_campaign(
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     out = Path(out_dir)
-    _prepare_dir(out, manifest, resume)
-    done = set(load_records(out, runs))
-    todo = [i for i in range(runs) if i not in done]
-    n_workers = workers or _default_workers()
-    size = chunk_size or max(1, min(8, math.ceil(len(todo) / (4 * n_workers))))
-    bar = _Progress(runs, len(done), progress and bool(todo), scen.name)
+    client = _connect_dask(scheduler) if executor == "dask" else None  # before touching out
     try:
-        if todo:
-            if executor == "serial":
-                _execute_serial(plan, todo, run_fn, out, bar)
-            elif executor == "dask":
-                _execute_dask(plan, todo, run_fn, out, n_workers, size, scheduler, bar)
-            else:
-                _execute_process(plan, todo, run_fn, out, n_workers, size, bar)
+        _prepare_dir(out, manifest, resume)
+        done = set(load_records(out, runs))
+        todo = [i for i in range(runs) if i not in done]
+        n_workers = workers or _default_workers()
+        size = chunk_size or max(1, min(8, math.ceil(len(todo) / (4 * n_workers))))
+        bar = _Progress(runs, len(done), progress and bool(todo), scen.name)
+        try:
+            if todo:
+                if executor == "serial":
+                    _execute_serial(plan, todo, run_fn, out, bar)
+                elif executor == "dask":
+                    dask_client, client = client, None  # _execute_dask closes it
+                    _execute_dask(plan, todo, run_fn, out, n_workers, size, dask_client, bar)
+                else:
+                    _execute_process(plan, todo, run_fn, out, n_workers, size, bar)
+        finally:
+            bar.close()
     finally:
-        bar.close()
+        if client is not None:
+            client.close()
     summary, files = _finalize(out, plan, manifest, figures)
     return CampaignSummary(
         out_dir=out,

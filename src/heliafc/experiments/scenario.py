@@ -14,15 +14,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from heliafc.model.disturbance import FRAMES, KINDS, DisturbanceSpec
-from heliafc.params import Helicopter, ParameterError, load_helicopter
+from heliafc.params import Helicopter, ParameterError, load_helicopter, read_toml
 from heliafc.sim.config import CONTROLLERS, PLANTS, ROTORS, SimConfig
+from heliafc.sim.kernel import POSITION_LIMIT
+from heliafc.sim.simulate import MAX_RECORDED_ROWS, MAX_STEPS
 
 __all__ = [
     "GAINS",
@@ -37,6 +38,8 @@ __all__ = [
 GAINS = ("paper", "synthesized")
 #: Relative tolerance for "dt divides the duration / control period into whole steps".
 STEP_RTOL = 1e-9
+#: The step the duration is blamed on when a run has too many steps (the default dt).
+_DEFAULT_DT = 0.001
 
 
 class ScenarioError(ValueError):
@@ -204,16 +207,7 @@ def load_scenario(source: str | Path) -> Scenario:
                 f"(shipped: {', '.join(list_scenarios())})"
             )
     src = str(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ScenarioError(f"{src}: cannot read file ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{src}: not a UTF-8 text file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{src}: invalid TOML ({_one_line(str(exc))})") from None
+    data = read_toml(path, src, ScenarioError)
     return parse_scenario(data, src, base_dir=path.parent)
 
 
@@ -247,6 +241,11 @@ _DIST_KEYS = {"type", "start", "end", "amplitude", "omega", "phase", "frame"}
 
 def _one_line(text: str) -> str:
     return " ".join(text.split())
+
+
+def _count(n: int) -> str:
+    """A large count the short way: 100000000 -> "1e8"."""
+    return f"{n:.0e}".replace("e+0", "e").replace("e+", "e")
 
 
 def _names(options: tuple[str, ...] | list[str] | set[str]) -> str:
@@ -317,7 +316,13 @@ class _Checker:
         return x
 
     def vector(
-        self, table: dict[str, Any], name: str, key: str, default: tuple[float, float, float] | None
+        self,
+        table: dict[str, Any],
+        name: str,
+        key: str,
+        default: tuple[float, float, float] | None,
+        *,
+        limit: float | None = None,
     ) -> tuple[float, float, float]:
         if name not in table:
             if default is None:
@@ -329,6 +334,14 @@ class _Checker:
         if len(value) != 3:
             raise self.fail(key, f"must be an array of 3 numbers, got {len(value)} elements")
         x, y, z = (self._num(v, f"{key}[{i}]") for i, v in enumerate(value))
+        if limit is not None:
+            for i, v in enumerate((x, y, z)):
+                if not abs(v) < limit:
+                    raise self.fail(
+                        f"{key}[{i}]",
+                        f"must be within +-{limit:g} m (a run stops as diverged beyond "
+                        f"|x|, |y| or |z| = {limit:g} m), got {v:g}",
+                    )
         return (x, y, z)
 
     def choice(
@@ -357,8 +370,55 @@ class _Checker:
 
 
 def _whole_steps(total: float, step: float) -> bool:
+    """``total / step`` is a whole number >= 1, to the relative tolerance STEP_RTOL.
+
+    False (never OverflowError) when the ratio overflows to inf.
+    """
     n = total / step
+    if not math.isfinite(n):
+        return False
     return n >= 1.0 - STEP_RTOL and abs(n - round(n)) <= STEP_RTOL * max(1.0, n)
+
+
+def _resolve(path: str, base_dir: Path | None) -> str:
+    """Absolute form of a path from a scenario file: ``~`` expanded, a relative path
+    taken against ``base_dir`` (the file's directory; ``None``: the current one)."""
+    p = Path(path).expanduser()
+    if not p.is_absolute() and base_dir is not None:
+        p = base_dir / p
+    return str(p.resolve())
+
+
+def _check_steps(c: _Checker, duration: float, dt: float) -> None:
+    """At most MAX_STEPS steps (the limit of :func:`heliafc.sim.simulate.steps`)."""
+    n = duration / dt  # may be inf
+    if not n <= MAX_STEPS:
+        if duration > MAX_STEPS * _DEFAULT_DT:
+            raise c.fail(
+                "duration",
+                f"must be at most {_count(MAX_STEPS)} steps of dt = {dt:g} s, i.e. <= "
+                f"{MAX_STEPS * dt:g} s, got {duration:g} s",
+            )
+        raise c.fail(
+            "simulation.dt",
+            f"must be at least duration / {_count(MAX_STEPS)} = {duration / MAX_STEPS:g} s "
+            f"(at most {_count(MAX_STEPS)} steps), got {dt:g} s",
+        )
+
+
+def _check_rows(c: _Checker, duration: float, dt: float, record_every: int) -> None:
+    """At most MAX_RECORDED_ROWS recorded rows (the limit of ``steps()``); after
+    :func:`_check_steps`, so ``duration / dt`` is finite."""
+    if record_every > 0:
+        n = round(duration / dt)
+        rows = n // record_every + 1
+        if rows > MAX_RECORDED_ROWS:
+            least = n // MAX_RECORDED_ROWS + 1
+            raise c.fail(
+                "simulation.record_every",
+                f"would record {rows} rows, more than {_count(MAX_RECORDED_ROWS)}: use "
+                f"record_every >= {least}, or 0 to record none, got {record_every}",
+            )
 
 
 def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None) -> Scenario:
@@ -382,6 +442,7 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
 
     sim = c.table(data, "simulation")
     dt = c.number(sim, "dt", "simulation.dt", 0.001, positive=True)
+    _check_steps(c, duration, dt)
     rate_raw = sim.get("control_rate", 1000.0)
     control_rate: float | None
     if isinstance(rate_raw, str):
@@ -403,6 +464,12 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
                 "simulation.control_rate",
                 f"must be at most 1/dt = {1.0 / dt:g} Hz, got {control_rate:g}",
             )
+        if not (1.0 / control_rate) / dt <= MAX_STEPS:
+            raise c.fail(
+                "simulation.control_rate",
+                f"must be at least {1.0 / (MAX_STEPS * dt):g} Hz (a control period of at most "
+                f"{_count(MAX_STEPS)} steps dt = {dt:g} s), got {control_rate:g}",
+            )
         if not _whole_steps(1.0 / control_rate, dt):
             raise c.fail(
                 "simulation.control_rate",
@@ -415,6 +482,7 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
             f"must divide duration = {duration:g} s into whole steps, got {dt:g} s",
         )
     record_every = c.integer(sim, "record_every", "simulation.record_every", 1, minimum=0)
+    _check_rows(c, duration, dt, record_every)
 
     model = c.table(data, "model")
     plant = c.choice(model, "plant", "model.plant", "full", PLANTS)
@@ -424,22 +492,21 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         raise c.fail(
             "model.helicopter", f'must be "paper" or a path to a TOML file, got {_fmt(heli_raw)}'
         )
-    helicopter = heli_raw
-    if heli_raw != "paper":
-        p = Path(heli_raw).expanduser()
-        if not p.is_absolute() and base_dir is not None:
-            p = base_dir / p
-        helicopter = str(p.resolve())
+    helicopter = heli_raw if heli_raw == "paper" else _resolve(heli_raw, base_dir)
     try:
         load_helicopter(helicopter)
     except ParameterError as exc:
         raise c.fail("model.helicopter", _one_line(str(exc))) from None
 
     initial = c.table(data, "initial")
-    initial_position = c.vector(initial, "position", "initial.position", (1.0, 1.0, 1.0))
+    initial_position = c.vector(
+        initial, "position", "initial.position", (1.0, 1.0, 1.0), limit=POSITION_LIMIT
+    )
     initial_yaw = c.number(initial, "yaw", "initial.yaw", 0.1)
     reference = c.table(data, "reference")
-    reference_position = c.vector(reference, "position", "reference.position", (0.0, 0.0, 0.0))
+    reference_position = c.vector(
+        reference, "position", "reference.position", (0.0, 0.0, 0.0), limit=POSITION_LIMIT
+    )
     reference_yaw = c.number(reference, "yaw", "reference.yaw", 0.0)
 
     sensors = c.table(data, "sensors")
@@ -451,6 +518,17 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         if "accel_noise_rate" in sensors
         else None
     )
+    if noise_rate is not None:
+        # the measurement rate as simulate() computes it: 1 / (dt * steps per sample)
+        sps = 1 if control_rate is None else max(1, round(1.0 / (control_rate * dt)))
+        meas_rate = 1.0 / (dt * sps)
+        if noise_rate > meas_rate * (1.0 + STEP_RTOL):
+            where = "1/dt (continuous controller)" if control_rate is None else "control_rate"
+            raise c.fail(
+                "sensors.accel_noise_rate",
+                f"must be at most the measurement rate {where} = {meas_rate:g} Hz "
+                f"(faster draws would never be seen), got {noise_rate:g}",
+            )
     actuators = c.table(data, "actuators")
     saturate = c.boolean(actuators, "saturate", "actuators.saturate", False)
 
@@ -477,10 +555,7 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
             f"allowed {_names(GAINS)} or a path to a gains file (.json/.npz), got {_fmt(gains)}",
         )
     if gains not in GAINS:
-        gp = Path(gains).expanduser()
-        if not gp.is_absolute() and base_dir is not None:
-            gp = base_dir / gp
-        gains = str(gp.resolve())
+        gains = _resolve(gains, base_dir)
         from heliafc.control.gains import GainFileError, load_gains
 
         try:

@@ -82,18 +82,19 @@ def _g2(r: float, m5: float, beta: float) -> float:
 def _deviation_integrals(
     m5: float, beta: float, R1: float, R0: float
 ) -> tuple[float, float, float, float]:
-    """Moments of D(r) = sqrt(m5 + beta r) - sqrt(m5), for beta >= 0.
+    """Moments of D(r) = sqrt(m5 + beta r) - sqrt(m5), for beta >= 0 or |beta| R1 <= 0.25 m5.
 
     Returns ``(M1_1, M1_2, M2_1, M3_1)`` with ``Mn_j = Int_{R0}^{R1} r^j D^n dr``.
-    For ``x = beta R1 / m5 <= 0.25`` by the binomial series of
-    ``(sqrt(1 + y) - 1)^n`` (no cancellation, exact as ``beta -> 0``), otherwise
-    by the antiderivatives of Eq. (7)-(8) and the identities
+    For ``|x| = |beta| R1 / m5 <= 0.25`` by the binomial series of
+    ``(sqrt(1 + y) - 1)^n`` (no cancellation, exact as ``beta -> 0``; it
+    converges for negative ``y`` too), otherwise (``beta > 0`` only) by the
+    antiderivatives of Eq. (7)-(8) and the identities
     ``D^2 = beta r - 2 s0 D``, ``D^3 = beta r D - 2 s0 beta r + 4 s0^2 D``.
     """
     if beta == 0.0:
         return 0.0, 0.0, 0.0, 0.0
     s0 = math.sqrt(m5)
-    if m5 > 0.0 and beta * R1 <= _X_SERIES * m5:
+    if m5 > 0.0 and abs(beta) * R1 <= _X_SERIES * m5:
         z = beta / m5
         c1 = 1.0  # binom(1/2, k)
         c32 = 1.0  # binom(3/2, k)
@@ -187,23 +188,7 @@ def _printed_thrust(
     beta = 16.0 * _PI * Omega * A * theta  # m2 theta
     # Int r sqrt(max(0, m5 + beta r)) dr over [R0, R1]
     if m5 > 0.0 and abs(beta) * R1 <= _X_SERIES * m5:
-        if beta >= 0.0:
-            m11 = _deviation_integrals(m5, beta, R1, R0)[0]
-        else:
-            # series of sqrt(1 + y) - 1 converges for |y| < 1 as well
-            z = beta / m5
-            c1 = 1.0
-            t1 = R1 * R1
-            t0 = R0 * R0
-            s11 = 0.0
-            for k in range(1, _N_SERIES):
-                c1 *= (1.5 - k) / k
-                t1 *= z * R1
-                t0 *= z * R0
-                s11 += c1 * (t1 - t0) / (k + 2)
-                if abs(t1) < 1e-18 * R1 * R1:
-                    break
-            m11 = s0 * s11
+        m11 = _deviation_integrals(m5, beta, R1, R0)[0]  # the series, either sign of beta
         int_rs = s0 * _pint(1, R1, R0) + m11
     elif beta > 0.0:
         int_rs = _g1(R1, m5, beta) - _g1(R0, m5, beta)
