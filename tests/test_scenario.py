@@ -431,7 +431,8 @@ SHIPPED = [
 
 
 def test_shipped_list() -> None:
-    assert sorted(list_scenarios()) == sorted(SHIPPED)
+    # the paper's scenarios, plus the examples beyond the paper
+    assert sorted(list_scenarios()) == sorted([*SHIPPED, "circle"])
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -540,3 +541,36 @@ def test_not_utf8_scenario(tmp_path: Path) -> None:
     path.write_bytes('name = "caf\u00e9"\n'.encode("latin-1"))
     with pytest.raises(ScenarioError, match="not a UTF-8 text file"):
         load_scenario(path)
+
+
+def test_reference_sines_parse_and_round_trip() -> None:
+    sc = load_scenario("circle")
+    cfg = sc.sim_config("afc_hinf")
+    assert [r.axis for r in cfg.reference_sines] == ["x", "y", "yaw"]
+    assert cfg.reference_sines[0].phase == pytest.approx(math.pi / 2)
+    assert sc.replace(seed=2).reference_sines == sc.reference_sines
+
+
+@pytest.mark.parametrize(
+    ("sine", "field", "word"),
+    [
+        ('axis = "w"\namplitude = 1.0\nomega = 1.0', "reference.sines[0].axis", "yaw"),
+        ('axis = "x"\namplitude = 1.0\nomega = 0.0', "reference.sines[0].omega", "> 0"),
+        (
+            'axis = "x"\namplitude = 1.0\nomega = 1.0\nperiod = 3',
+            "reference.sines[0].period",
+            "unknown",
+        ),
+        ('axis = "z"\namplitude = 2000.0\nomega = 1.0', "reference.sines", "envelope"),
+        ("amplitude = 1.0\nomega = 1.0", "reference.sines[0].axis", "required"),
+    ],
+)
+def test_invalid_reference_sines(tmp_path: Path, capsys, sine: str, field: str, word: str) -> None:
+    text = _edit("[sensors]", f"[[reference.sines]]\n{sine}\n\n[sensors]")
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"field '{field}'" in err and word in err, err
+    assert not out.exists()

@@ -23,6 +23,7 @@ from heliafc.model.disturbance import FRAMES, KINDS, DisturbanceSpec
 from heliafc.params import Helicopter, ParameterError, load_helicopter, read_toml
 from heliafc.sim.config import CONTROLLERS, PLANTS, ROTORS, SimConfig
 from heliafc.sim.kernel import POSITION_LIMIT
+from heliafc.sim.reference import AXES, ReferenceSine
 from heliafc.sim.simulate import MAX_RECORDED_ROWS, MAX_STEPS
 
 __all__ = [
@@ -72,6 +73,7 @@ class Scenario:
     initial_yaw: float = 0.1
     reference_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     reference_yaw: float = 0.0
+    reference_sines: tuple[ReferenceSine, ...] = ()
     accel_noise_variance: float = 0.0231
     accel_noise_rate: float | None = None
     saturate: bool = False
@@ -98,6 +100,7 @@ class Scenario:
             initial_yaw=self.initial_yaw,
             reference_position=self.reference_position,
             reference_yaw=self.reference_yaw,
+            reference_sines=self.reference_sines,
             disturbances=self.disturbances,
             accel_noise_variance=self.accel_noise_variance,
             accel_noise_rate=self.accel_noise_rate,
@@ -154,7 +157,15 @@ class Scenario:
             },
             "model": {"plant": self.plant, "rotor": self.rotor, "helicopter": self.helicopter},
             "initial": {"position": list(self.initial_position), "yaw": self.initial_yaw},
-            "reference": {"position": list(self.reference_position), "yaw": self.reference_yaw},
+            "reference": {
+                "position": list(self.reference_position),
+                "yaw": self.reference_yaw,
+                **(
+                    {"sines": [dataclasses.asdict(r) for r in self.reference_sines]}
+                    if self.reference_sines
+                    else {}
+                ),
+            },
             "sensors": {
                 "accel_noise_variance": self.accel_noise_variance,
                 **(
@@ -231,7 +242,7 @@ _TABLES: dict[str, set[str]] = {
     "simulation": {"dt", "control_rate", "record_every"},
     "model": {"plant", "rotor", "helicopter"},
     "initial": {"position", "yaw"},
-    "reference": {"position", "yaw"},
+    "reference": {"position", "yaw", "sines"},
     "sensors": {"accel_noise_variance", "accel_noise_rate"},
     "actuators": {"saturate"},
     "controllers": {"names", "gains"},
@@ -508,6 +519,25 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         reference, "position", "reference.position", (0.0, 0.0, 0.0), limit=POSITION_LIMIT
     )
     reference_yaw = c.number(reference, "yaw", "reference.yaw", 0.0)
+    sines_raw = reference.get("sines", [])
+    if not isinstance(sines_raw, list) or not all(isinstance(r, dict) for r in sines_raw):
+        raise c.fail(
+            "reference.sines",
+            f"must be an array of tables ([[reference.sines]]), got {_fmt(sines_raw)}",
+        )
+    reference_sines = tuple(
+        _reference_sine(c, r, f"reference.sines[{i}]") for i, r in enumerate(sines_raw)
+    )
+    for i, axis in enumerate(AXES[:3]):
+        reach = abs(reference_position[i]) + sum(
+            abs(r.amplitude) for r in reference_sines if r.axis == axis
+        )
+        if not reach < POSITION_LIMIT:
+            raise c.fail(
+                "reference.sines",
+                f"the {axis} reference reaches {reach:g} m, beyond the {POSITION_LIMIT:g} m "
+                "envelope in which a run counts as not diverged",
+            )
 
     sensors = c.table(data, "sensors")
     noise = c.number(
@@ -587,6 +617,7 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         initial_yaw=initial_yaw,
         reference_position=reference_position,
         reference_yaw=reference_yaw,
+        reference_sines=reference_sines,
         accel_noise_variance=noise,
         accel_noise_rate=noise_rate,
         saturate=saturate,
@@ -595,6 +626,25 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         disturbances=disturbances,
         source=src,
     )
+
+
+_SINE_KEYS = {"axis", "amplitude", "omega", "phase"}
+
+
+def _reference_sine(c: _Checker, d: dict[str, Any], key: str) -> ReferenceSine:
+    unknown = sorted(set(d) - _SINE_KEYS)
+    if unknown:
+        raise c.fail(
+            f"{key}.{unknown[0]}",
+            f"unknown key (allowed in [[reference.sines]]: {', '.join(sorted(_SINE_KEYS))})",
+        )
+    if "axis" not in d:
+        raise c.fail(f"{key}.axis", f"is required, one of {_names(AXES)}")
+    axis = c.choice(d, "axis", f"{key}.axis", "", AXES)
+    amplitude = c.number(d, "amplitude", f"{key}.amplitude", None)
+    omega = c.number(d, "omega", f"{key}.omega", None, positive=True)
+    phase = c.number(d, "phase", f"{key}.phase", 0.0)
+    return ReferenceSine(axis=axis, amplitude=amplitude, omega=omega, phase=phase)
 
 
 def _disturbance(c: _Checker, d: dict[str, Any], key: str, duration: float) -> DisturbanceSpec:
