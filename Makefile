@@ -34,3 +34,4 @@ clean:
 record: reproduce
 	$(PY) -m heliafc.experiments.record results docs/reproduction.md
 	$(PY) -m heliafc.experiments.hypotheses docs/reproduction.md
+	$(PY) -m heliafc.experiments.studies docs/studies.md

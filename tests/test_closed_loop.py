@@ -282,3 +282,21 @@ def test_afc_rejection_in_continuous_mode(saturate: bool) -> None:
         lo, hi = H.limits.lower, H.limits.upper
         assert np.all(r.inputs >= lo - 1e-12) and np.all(r.inputs <= hi + 1e-12)
         assert np.any(np.isclose(r.inputs, lo) | np.isclose(r.inputs, hi))  # limits were hit
+
+
+@pytest.mark.parametrize("cutoffs", [(2.0, 4.0, 3.0), (20.0, 30.0, 25.0)])
+def test_afc_with_other_prefilter_cutoffs_still_rejects_constants(cutoffs) -> None:
+    """Any binomial prefilter -c^l/(s+c)^l has zero DC residual in (64): a constant force
+    and moment leave no steady error, whatever the cutoffs."""
+    dist = (
+        DisturbanceSpec("force_step", 0.0, (20.0, 0.0, -5.0)),
+        DisturbanceSpec("moment_step", 0.0, (0.5, 0.0, 0.4)),
+    )
+    cfg = SimConfig(
+        controller="afc_hinf", duration=60.0, disturbances=dist, afc_cutoffs=cutoffs, **QUIET
+    )
+    r = simulate(H, cfg)
+    assert r.status is Status.OK
+    assert np.abs(r.position_error[-1]).max() < 1e-4 and abs(r.euler[-1, 2]) < 1e-4
+    paper = simulate(H, replace(cfg, afc_cutoffs=(5.0, 10.0, 10.0)))
+    assert r.metrics["E_position_m"] != pytest.approx(paper.metrics["E_position_m"], rel=1e-3)

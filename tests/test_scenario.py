@@ -574,3 +574,15 @@ def test_invalid_reference_sines(tmp_path: Path, capsys, sine: str, field: str, 
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"field '{field}'" in err and word in err, err
     assert not out.exists()
+
+
+def test_afc_cutoffs_field(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "s.toml"
+    path.write_text(_edit('gains = "paper"', 'gains = "paper"\nafc_cutoffs = [2.0, 4.0, 4.0]'))
+    assert load_scenario(path).sim_config("afc_hinf").afc_cutoffs == (2.0, 4.0, 4.0)
+    path.write_text(_edit('gains = "paper"', 'gains = "paper"\nafc_cutoffs = [2.0, -4.0, 4.0]'))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "field 'controllers.afc_cutoffs[1]'" in err and len(err.splitlines()) == 1
+    assert not out.exists()

@@ -79,6 +79,7 @@ class Scenario:
     saturate: bool = False
     controllers: tuple[str, ...] = ("hinf", "afc_hinf")
     gains: str = "paper"
+    afc_cutoffs: tuple[float, float, float] = (5.0, 10.0, 10.0)
     disturbances: tuple[DisturbanceSpec, ...] = ()
     source: str = "<scenario>"
 
@@ -107,6 +108,7 @@ class Scenario:
             seed=self.seed,
             saturate=self.saturate,
             gains=self.gains,
+            afc_cutoffs=self.afc_cutoffs,
             record_every=self.record_every,
         )
 
@@ -175,7 +177,11 @@ class Scenario:
                 ),
             },
             "actuators": {"saturate": self.saturate},
-            "controllers": {"names": list(self.controllers), "gains": self.gains},
+            "controllers": {
+                "names": list(self.controllers),
+                "gains": self.gains,
+                "afc_cutoffs": list(self.afc_cutoffs),
+            },
             "disturbances": dist,
         }
 
@@ -245,7 +251,7 @@ _TABLES: dict[str, set[str]] = {
     "reference": {"position", "yaw", "sines"},
     "sensors": {"accel_noise_variance", "accel_noise_rate"},
     "actuators": {"saturate"},
-    "controllers": {"names", "gains"},
+    "controllers": {"names", "gains", "afc_cutoffs"},
 }
 _DIST_KEYS = {"type", "start", "end", "amplitude", "omega", "phase", "frame"}
 
@@ -593,6 +599,11 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         except GainFileError as exc:
             raise c.fail("controllers.gains", _one_line(str(exc))) from None
 
+    afc_cutoffs = c.vector(ctrl, "afc_cutoffs", "controllers.afc_cutoffs", (5.0, 10.0, 10.0))
+    for i, v in enumerate(afc_cutoffs):
+        if not v > 0.0:
+            raise c.fail(f"controllers.afc_cutoffs[{i}]", f"must be > 0 rad/s, got {v:g}")
+
     dist_raw = data.get("disturbances", [])
     if not isinstance(dist_raw, list) or not all(isinstance(d, dict) for d in dist_raw):
         raise c.fail(
@@ -623,6 +634,7 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         saturate=saturate,
         controllers=tuple(names_raw),
         gains=gains,
+        afc_cutoffs=afc_cutoffs,
         disturbances=disturbances,
         source=src,
     )

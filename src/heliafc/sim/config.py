@@ -58,6 +58,11 @@ class SimConfig:
         Seed of the noise generator.
     saturate : bool
         Apply the input limits of Eq. (75).
+    afc_cutoffs : (float, float, float)
+        Cutoffs, rad/s, of the AFC prefilters (63) in the binomial form of
+        Eq. (68), Theta = -c^l / (s + c)^l Delta: position Delta1 (l = 3),
+        Delta2 (l = 1), yaw Delta3 (l = 1). The paper's values (68) are
+        (5, 10, 10); the yaw one replaces the printed (69) (docs/control.md).
     gains : {"paper", "synthesized"} or path
         H-infinity gains: Eq. (66)-(67), the project's LMI solution
         (``heliafc synth``), or a gains file (.json/.npz, ``heliafc synth --save``).
@@ -82,4 +87,5 @@ class SimConfig:
     seed: int = 0
     saturate: bool = False
     gains: str = "paper"
+    afc_cutoffs: tuple[float, float, float] = (5.0, 10.0, 10.0)
     record_every: int = 1

@@ -102,7 +102,11 @@ def _gains_stamp(gains: str) -> float:
 
 @lru_cache(maxsize=16)
 def controller_arrays(
-    controller: str, gains: str, sample_period: float | None, stamp: float = 0.0
+    controller: str,
+    gains: str,
+    sample_period: float | None,
+    stamp: float = 0.0,
+    afc_cutoffs: tuple[float, float, float] = (5.0, 10.0, 10.0),
 ) -> ControllerArrays:
     """Gains (Eq. 66-67, synthesized, or a gains file) and AFC matrices (Eq. 68 + yaw prefilter).
 
@@ -111,21 +115,27 @@ def controller_arrays(
     controller its exact zero-order-hold discretization (Phi, Gamma) over one
     sample period is used.
     """
-    from heliafc.control import afc
+    from heliafc.control import afc, hinf
     from heliafc.control import gains as paper_gains
 
     if gains == "paper":
         K1, K2 = paper_gains.PAPER_K1, paper_gains.PAPER_K2
     elif gains == "synthesized":
-        from heliafc.control import hinf
-
         K1 = hinf.synthesize(hinf.position_channel()).K
         K2 = hinf.synthesize(hinf.yaw_channel()).K
     else:  # a gains file written by `heliafc synth --save` or by hand
         user = paper_gains.load_gains(gains)
         K1, K2 = user.K1, user.K2
     systems = []
-    for sys_ in (afc.paper_afc_position(K1), afc.paper_afc_yaw(K2)):
+    c_pos, c_d2, c_yaw = afc_cutoffs
+    position_filters = (afc.Prefilter.binomial(3, c_pos),) * 3 + (
+        afc.Prefilter.binomial(1, c_d2),
+    ) * 3
+    yaw_filters = (afc.Prefilter.binomial(1, c_yaw),)
+    for sys_ in (
+        afc.build_afc(hinf.position_channel(), K1, position_filters),  # Eq. (59), (63), (68)
+        afc.build_afc(hinf.yaw_channel(), K2, yaw_filters),
+    ):
         if sample_period is None:
             Phi, Gam = _EMPTY2, _EMPTY2
         else:
@@ -186,7 +196,9 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
     )
 
     period = None if continuous else sps * config.dt
-    ca = controller_arrays(config.controller, config.gains, period, _gains_stamp(config.gains))
+    ca = controller_arrays(
+        config.controller, config.gains, period, _gains_stamp(config.gains), config.afc_cutoffs
+    )
     noise = _measurement_noise(config, n_steps, sps)
 
     rec = config.record_every

@@ -1,0 +1,123 @@
+"""When does acceleration feedback help? Parameter studies beyond the paper.
+
+Regenerate the tables of docs/studies.md with::
+
+    python -m heliafc.experiments.studies docs/studies.md
+
+1. *Disturbance frequency*: a 10 N sine force on every axis (Eq. 71 shape) at
+   frequencies from 0.05 to 20 rad/s. AFC cancels what its prefilters (63) pass:
+   by Eq. (64) the residual is the high-pass (Theta + Delta)/Delta, so the
+   benefit should fall off above the prefilter cutoff.
+2. *Prefilter bandwidth and noise*: the position cutoff of Eq. (68) against the
+   accelerometer noise variance, under the 0.2 rad/s sine force of Eq. (71). A
+   wider prefilter rejects more of the disturbance and passes more noise.
+
+Both start at the set-point (no initial step) with the force on from t = 0, and
+use the `linear` rotor, whose aerodynamics equal the design model's, so
+that the disturbance rather than the rotor model error sets the indices.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+from heliafc.experiments.record import replace_block
+from heliafc.experiments.scenario import load_scenario
+from heliafc.model.disturbance import DisturbanceSpec
+from heliafc.params import load_helicopter
+from heliafc.sim import SimConfig, simulate
+
+__all__ = ["bandwidth_table", "frequency_table"]
+
+FREQUENCIES = (0.05, 0.2, 1.0, 3.0, 10.0, 20.0)  # rad/s
+CUTOFFS = (1.0, 2.5, 5.0, 10.0, 20.0)  # rad/s, position prefilter; Delta2 and yaw at 2x
+NOISE = (0.0, 0.0231, 0.231, 2.31)  # variance per sample
+
+_BEGIN = {
+    "frequency": "<!-- BEGIN GENERATED study: frequency -->",
+    "bandwidth": "<!-- BEGIN GENERATED study: bandwidth -->",
+}
+_END = {"frequency": "<!-- END GENERATED study: frequency -->",
+        "bandwidth": "<!-- END GENERATED study: bandwidth -->"}  # fmt: skip
+
+
+def _base(controller: str, omega: float = 0.2) -> SimConfig:
+    """Experiment 3 started at the set-point (no initial step) with the sine force on from
+    t = 0, so that E measures the disturbance response (plus noise) alone."""
+    cfg = load_scenario("exp3").sim_config(controller)
+    return dataclasses.replace(
+        cfg,
+        rotor="linear",
+        record_every=0,
+        initial_position=(0.0, 0.0, 0.0),
+        initial_yaw=0.0,
+        disturbances=(DisturbanceSpec("force_sine", 0.0, (10.0, 10.0, 10.0), omega=omega),),
+    )
+
+
+def _E(cfg: SimConfig) -> tuple[float, float]:
+    r = simulate(load_helicopter("paper"), cfg)
+    if r.status.value != "ok":
+        return float("nan"), float("nan")
+    return r.metrics["E_position_m"], r.metrics["E_yaw_rad"]
+
+
+def frequency_table() -> str:
+    """E of both controllers against the frequency of a 10 N sine force."""
+    rows = [
+        "| omega rad/s | H-inf E pos m | AFC E pos m | ratio H-inf/AFC | AFC residual by (64), |1 - 125/(jw+5)^3| |",
+        "|---|---|---|---|---|",
+    ]  # fmt: skip
+    none = {c: _E(dataclasses.replace(_base(c), disturbances=())) for c in ("hinf", "afc_hinf")}
+    rows.append(
+        f"| no force | {none['hinf'][0]:.4f} | {none['afc_hinf'][0]:.4f} | "
+        f"{none['hinf'][0] / none['afc_hinf'][0]:.2f} | - |"
+    )
+    for w in FREQUENCIES:
+        e = {c: _E(_base(c, w)) for c in ("hinf", "afc_hinf")}
+        residual = abs(1.0 - 125.0 / (1j * w + 5.0) ** 3)
+        rows.append(
+            f"| {w:g} | {e['hinf'][0]:.4f} | {e['afc_hinf'][0]:.4f} | "
+            f"{e['hinf'][0] / e['afc_hinf'][0]:.2f} | {residual:.3g} |"
+        )
+    return "\n".join(rows)
+
+
+def bandwidth_table() -> str:
+    """AFC E (position, yaw) against the prefilter cutoff and the noise variance (exp3)."""
+    head = "| position cutoff rad/s | " + " | ".join(f"noise {v:g}" for v in NOISE) + " |"
+    rows = [head, "|---|" + "---|" * len(NOISE)]
+    for c in CUTOFFS:
+        cells = []
+        for v in NOISE:
+            cfg = dataclasses.replace(
+                _base("afc_hinf"), afc_cutoffs=(c, 2.0 * c, 2.0 * c), accel_noise_variance=v
+            )
+            p, y = _E(cfg)
+            cells.append(f"{p:.4f} m / {y:.4f} rad")
+        rows.append(f"| {c:g} | " + " | ".join(cells) + " |")
+    hinf = _E(_base("hinf"))
+    rows.append(
+        f"| H-inf alone | {hinf[0]:.4f} m / {hinf[1]:.4f} rad (any noise) |"
+        + " |" * (len(NOISE) - 1)
+    )
+    return "\n".join(rows)
+
+
+def update(doc: Path) -> None:
+    """Rewrite both study tables in ``doc``."""
+    text = doc.read_text()
+    text = replace_block(text, _BEGIN["frequency"], _END["frequency"], frequency_table())
+    text = replace_block(text, _BEGIN["bandwidth"], _END["bandwidth"], bandwidth_table())
+    doc.write_text(text)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1:
+        update(Path(sys.argv[1]))
+    else:
+        print(frequency_table())
+        print()
+        print(bandwidth_table())
