@@ -432,7 +432,7 @@ SHIPPED = [
 
 def test_shipped_list() -> None:
     # the paper's scenarios, plus the examples beyond the paper
-    assert sorted(list_scenarios()) == sorted([*SHIPPED, "circle"])
+    assert sorted(list_scenarios()) == sorted([*SHIPPED, "circle", "gust"])
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -586,3 +586,24 @@ def test_afc_cutoffs_field(tmp_path: Path, capsys) -> None:
     err = capsys.readouterr().err.strip()
     assert "field 'controllers.afc_cutoffs[1]'" in err and len(err.splitlines()) == 1
     assert not out.exists()
+
+
+def test_gust_disturbances_in_scenarios(tmp_path: Path, capsys) -> None:
+    gust = '[[disturbances]]\ntype = "force_gust"\nstart = 5.0\namplitude = [3.0, 3.0, 1.0]\ntau = 2.0\n'
+    path = tmp_path / "s.toml"
+    path.write_text(VALID + "\n" + gust)
+    sc = load_scenario(path)
+    g = [d for d in sc.disturbances if d.kind == "force_gust"]
+    assert len(g) == 1 and g[0].tau == 2.0 and g[0].frame == "inertial"
+    assert sc.replace(seed=4).disturbances == sc.disturbances
+    for bad, field in (
+        (gust.replace("tau = 2.0", "tau = 0.0"), "tau"),
+        (gust.replace("[3.0, 3.0, 1.0]", "[3.0, -3.0, 1.0]"), "amplitude[1]"),
+        (gust.replace("tau = 2.0", "tau = 2.0\nomega = 1.0"), "omega"),
+    ):
+        path.write_text(VALID + "\n" + bad)
+        out = tmp_path / "out"
+        assert main(["run", str(path), "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert f".{field}'" in err and len(err.splitlines()) == 1, err
+        assert not out.exists()

@@ -143,6 +143,8 @@ class Scenario:
             if d.kind.endswith("sine"):
                 entry["omega"] = d.omega
                 entry["phase"] = d.phase
+            if d.kind.endswith("gust"):
+                entry["tau"] = d.tau
             if math.isfinite(d.end):
                 entry["end"] = d.end
             if d.kind.startswith("force"):
@@ -253,7 +255,7 @@ _TABLES: dict[str, set[str]] = {
     "actuators": {"saturate"},
     "controllers": {"names", "gains", "afc_cutoffs"},
 }
-_DIST_KEYS = {"type", "start", "end", "amplitude", "omega", "phase", "frame"}
+_DIST_KEYS = {"type", "start", "end", "amplitude", "omega", "phase", "frame", "tau"}
 
 
 def _one_line(text: str) -> str:
@@ -685,10 +687,28 @@ def _disturbance(c: _Checker, d: dict[str, Any], key: str, duration: float) -> D
         for extra in ("omega", "phase"):
             if extra in d:
                 raise c.fail(f"{key}.{extra}", f"applies to sines only, not to {kind!r}")
+    tau = 1.0
+    if kind.endswith("gust"):
+        tau = c.number(d, "tau", f"{key}.tau", 1.0, positive=True)
+        for i, v in enumerate(amplitude):
+            if v < 0.0:
+                raise c.fail(
+                    f"{key}.amplitude[{i}]",
+                    f"a gust's amplitude is its standard deviation, >= 0, got {v:g}",
+                )
+    elif "tau" in d:
+        raise c.fail(f"{key}.tau", f"applies to gusts only, not to {kind!r}")
     if kind.startswith("force"):
         frame = c.choice(d, "frame", f"{key}.frame", "inertial", FRAMES)
     else:
         frame = c.choice(d, "frame", f"{key}.frame", "body", ("body",))
     return DisturbanceSpec(
-        kind=kind, start=start, amplitude=amplitude, omega=omega, phase=phase, end=end, frame=frame
+        kind=kind,
+        start=start,
+        amplitude=amplitude,
+        omega=omega,
+        phase=phase,
+        end=end,
+        frame=frame,
+        tau=tau,
     )

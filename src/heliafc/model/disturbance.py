@@ -1,16 +1,26 @@
-"""External force and moment disturbances, Eq. (70), (71), (73), (74).
+"""External force and moment disturbances, Eq. (70), (71), (73), (74), and random gusts.
 
-A disturbance is a step or a sine of a 3-vector, switched on at ``start`` and
-off at ``end``. Forces are in newtons and act by default in the inertial (NED)
-frame, like a wind gust; moments are in newton metres and act in the body
-frame. A force may be given in the body frame instead (``frame = "body"``),
-which is the literal reading of Eq. (5): Delta-bar_F = (1/m) R Delta_F.
+A disturbance is a step, a sine or a gust of a 3-vector, switched on at
+``start`` and off at ``end``. Forces are in newtons and act by default in the
+inertial (NED) frame, like a wind gust; moments are in newton metres and act in
+the body frame. A force may be given in the body frame instead
+(``frame = "body"``), which is the literal reading of Eq. (5):
+Delta-bar_F = (1/m) R Delta_F.
 
 Sines follow the paper literally: ``amplitude * sin(omega * t + phase)`` with the
 absolute time t, so Eq. (71), 10 sin(0.2 t) from t = 20 s, switches on at a
 value of 10 sin(4) = -7.57 N.
 
-The simulation kernel takes the flat table of :func:`pack_disturbances`.
+Gusts (beyond the paper) are first-order Gauss-Markov processes per axis:
+stationary, zero mean, standard deviation ``amplitude`` and correlation time
+``tau`` (autocorrelation exp(-|lag| / tau), a low-pass of white noise with
+corner 1/tau rad/s). A realization is drawn exactly at a sample step of
+tau / 20 (at most 10 ms) from a seeded generator and interpolated linearly in
+time, so the same seed gives the same gust and the compiled kernel only reads
+a table.
+
+The simulation kernel takes the flat table of :func:`pack_disturbances`: one
+row per step or sine; for a gust, a header row followed by its samples.
 """
 
 from __future__ import annotations
@@ -22,27 +32,32 @@ import numpy as np
 
 from heliafc._jit import jit
 
-__all__ = ["KINDS", "DisturbanceSpec", "disturbance_at", "pack_disturbances"]
+__all__ = ["KINDS", "DisturbanceSpec", "disturbance_at", "gust_samples", "pack_disturbances"]
 
-KINDS = ("force_step", "force_sine", "moment_step", "moment_sine")
+KINDS = ("force_step", "force_sine", "moment_step", "moment_sine", "force_gust", "moment_gust")
 FRAMES = ("inertial", "body")
 
-# Columns of the packed table.
+# Columns of the packed table (step and sine rows).
 D_KIND, D_FRAME, D_START, D_END, D_AX, D_AY, D_AZ, D_OMEGA, D_PHASE = range(9)
 D_COLS = 9
+# A gust header row: D_KIND, D_FRAME, D_START, D_END, then the sample count and the
+# sample rate (1/s) in the next two columns; its samples follow, one row each, in D_AX..D_AZ.
+D_NSAMP, D_RATE = D_AX, D_AY
 
 
 @dataclass(frozen=True)
 class DisturbanceSpec:
-    """One step or sine disturbance.
+    """One step, sine or gust disturbance.
 
     Parameters
     ----------
-    kind : {"force_step", "force_sine", "moment_step", "moment_sine"}
+    kind : {"force_step", "force_sine", "moment_step", "moment_sine", "force_gust", \
+"moment_gust"}
     start : float
         Switch-on time, s.
     amplitude : tuple of 3 floats
-        N (forces) or N m (moments); for a step, its value.
+        N (forces) or N m (moments); for a step, its value; for a gust, the
+        standard deviation per axis.
     omega : float
         rad/s, sines only.
     phase : float
@@ -51,6 +66,8 @@ class DisturbanceSpec:
         Switch-off time, s (``inf``: never).
     frame : {"inertial", "body"}
         Frame of a force; moments always act in the body frame.
+    tau : float
+        Correlation time of a gust, s.
     """
 
     kind: str
@@ -60,6 +77,7 @@ class DisturbanceSpec:
     phase: float = 0.0
     end: float = math.inf
     frame: str = "inertial"
+    tau: float = 1.0
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -70,20 +88,69 @@ class DisturbanceSpec:
             raise ValueError(f"unknown frame {self.frame!r} (allowed: {', '.join(FRAMES)})")
         if self.kind.startswith("moment") and self.frame != "body":
             object.__setattr__(self, "frame", "body")
+        if self.kind.endswith("gust") and not self.tau > 0.0:
+            raise ValueError(f"a gust needs tau > 0 s, got {self.tau}")
 
 
-def pack_disturbances(specs: tuple[DisturbanceSpec, ...] | list[DisturbanceSpec]) -> np.ndarray:
-    """Flat float64 table, one row per disturbance, for the compiled kernel."""
-    table = np.zeros((len(specs), D_COLS))
+def gust_samples(
+    spec: DisturbanceSpec, duration: float, rng: np.random.Generator
+) -> tuple[np.ndarray, float]:
+    """A realization of the gust ``spec`` from its start to min(end, duration).
+
+    Returns the samples (n, 3) and the sample rate (1/s). The first sample is
+    drawn from the stationary distribution; then x_{k+1} = phi x_k +
+    sqrt(1 - phi^2) sigma w_k with phi = exp(-h / tau), the exact
+    discretization of the Gauss-Markov process at step h.
+    """
+    h = min(spec.tau / 20.0, 0.01)
+    stop = min(spec.end, duration)
+    n = max(2, math.ceil((stop - spec.start) / h) + 2)
+    sigma = np.asarray(spec.amplitude, dtype=float)
+    phi = math.exp(-h / spec.tau)
+    w = rng.standard_normal((n, 3))
+    x = np.empty((n, 3))
+    x[0] = sigma * w[0]
+    q = math.sqrt(1.0 - phi * phi)
+    for k in range(1, n):
+        x[k] = phi * x[k - 1] + q * sigma * w[k]
+    return x, 1.0 / h
+
+
+def pack_disturbances(
+    specs: tuple[DisturbanceSpec, ...] | list[DisturbanceSpec],
+    duration: float = 0.0,
+    seed: int = 0,
+) -> np.ndarray:
+    """Flat float64 table for the compiled kernel.
+
+    Gusts are drawn here: gust i of the list uses the generator
+    ``numpy.random.default_rng([seed, 1, i])``, a stream independent of the
+    measurement noise (``default_rng(seed)``), over ``duration`` seconds.
+    """
+    rows: list[np.ndarray] = []
     for i, s in enumerate(specs):
-        table[i, D_KIND] = KINDS.index(s.kind)
-        table[i, D_FRAME] = FRAMES.index(s.frame)
-        table[i, D_START] = s.start
-        table[i, D_END] = s.end
-        table[i, D_AX : D_AZ + 1] = s.amplitude
-        table[i, D_OMEGA] = s.omega
-        table[i, D_PHASE] = s.phase
-    return table
+        head = np.zeros(D_COLS)
+        head[D_KIND] = KINDS.index(s.kind)
+        head[D_FRAME] = FRAMES.index(s.frame)
+        head[D_START] = s.start
+        head[D_END] = s.end
+        if s.kind.endswith("gust"):
+            if not duration > 0.0:
+                raise ValueError("pack_disturbances: a gust needs the run's duration")
+            samples, rate = gust_samples(s, duration, np.random.default_rng([seed, 1, i]))
+            head[D_NSAMP] = samples.shape[0]
+            head[D_RATE] = rate
+            data = np.zeros((samples.shape[0], D_COLS))
+            data[:, D_AX : D_AZ + 1] = samples
+            rows += [head[None, :], data]
+            continue
+        head[D_AX : D_AZ + 1] = s.amplitude
+        head[D_OMEGA] = s.omega
+        head[D_PHASE] = s.phase
+        rows.append(head[None, :])
+    if not rows:
+        return np.zeros((0, D_COLS))
+    return np.ascontiguousarray(np.vstack(rows))
 
 
 @jit
@@ -95,18 +162,32 @@ def disturbance_at(table: np.ndarray, t: float, out: np.ndarray) -> None:
     """
     for k in range(9):
         out[k] = 0.0
-    for i in range(table.shape[0]):
-        if t < table[i, D_START] or t >= table[i, D_END]:
-            continue
+    i = 0
+    while i < table.shape[0]:
         kind = int(table[i, D_KIND])
-        scale = 1.0
-        if kind == 1 or kind == 3:
-            scale = math.sin(table[i, D_OMEGA] * t + table[i, D_PHASE])
-        if kind >= 2:
+        row = i
+        i += 1
+        if kind >= 4:  # gust: header, then its samples
+            i += int(table[row, D_NSAMP])
+        if t < table[row, D_START] or t >= table[row, D_END]:
+            continue
+        if kind == 2 or kind == 3 or kind == 5:
             base = 6
-        elif int(table[i, D_FRAME]) == 1:
+        elif int(table[row, D_FRAME]) == 1:
             base = 3
         else:
             base = 0
+        if kind >= 4:
+            n = int(table[row, D_NSAMP])
+            s = (t - table[row, D_START]) * table[row, D_RATE]
+            j = min(int(s), n - 2)
+            f = s - j
+            for k in range(3):
+                a, b = table[row + 1 + j, D_AX + k], table[row + 2 + j, D_AX + k]
+                out[base + k] += a + f * (b - a)
+            continue
+        scale = 1.0
+        if kind == 1 or kind == 3:
+            scale = math.sin(table[row, D_OMEGA] * t + table[row, D_PHASE])
         for k in range(3):
-            out[base + k] += scale * table[i, D_AX + k]
+            out[base + k] += scale * table[row, D_AX + k]

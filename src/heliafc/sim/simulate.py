@@ -226,7 +226,7 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
         u0,
         ref0,
         ref_sines,
-        pack_disturbances(config.disturbances),
+        pack_disturbances(config.disturbances, config.duration, config.seed),
         noise,
         ca.K1,
         ca.K2,
