@@ -251,9 +251,20 @@ def test_thrust_through_zero_is_reported_singular(rate: float | None) -> None:
     assert np.all(np.isfinite(r.state))
 
 
-def test_index_E_equals_eq72_over_the_recorded_series() -> None:
-    cfg = SimConfig(controller="afc_hinf", duration=5.0)
+@pytest.mark.parametrize("moving", [False, True])
+def test_index_E_equals_eq72_over_the_recorded_series(moving: bool) -> None:
+    """Eq. (72) recomputed from the recorded series, for a set-point and for a circle with a
+    yaw reference swinging through +-pi (the error is wrapped, the recorded psi_d too)."""
+    from heliafc.sim.reference import ReferenceSine, circle
+
+    sines = (*circle(2.0, 10.0), ReferenceSine("yaw", 1.0, 0.8)) if moving else ()
+    cfg = SimConfig(
+        controller="afc_hinf", duration=5.0, reference_yaw=3.0 if moving else 0.0,
+        reference_sines=sines,
+    )  # fmt: skip
     r = simulate(H, cfg)
+    if moving:
+        assert np.ptp(r.reference[:, 0]) > 1.0 and np.abs(r.reference[:, 3]).max() <= np.pi
     e_pos = np.linalg.norm(r.position_error, axis=1)
     e_yaw = np.abs((r.euler[:, 2] - r.reference[:, 3] + np.pi) % (2 * np.pi) - np.pi)
     assert r.metrics["E_position_m"] == pytest.approx(e_pos.mean(), rel=1e-12)  # Eq. (72)
@@ -300,3 +311,38 @@ def test_afc_with_other_prefilter_cutoffs_still_rejects_constants(cutoffs) -> No
     assert np.abs(r.position_error[-1]).max() < 1e-4 and abs(r.euler[-1, 2]) < 1e-4
     paper = simulate(H, replace(cfg, afc_cutoffs=(5.0, 10.0, 10.0)))
     assert r.metrics["E_position_m"] != pytest.approx(paper.metrics["E_position_m"], rel=1e-3)
+
+
+def test_noise_rate_with_the_continuous_controller() -> None:
+    """In continuous mode the noise is drawn per step; with a rate it is held, as sampled."""
+    base = SimConfig(controller="hinf", duration=2.0, control_rate=None, accel_noise_rate=50.0)
+    noisy = simulate(H, base)
+    clean = simulate(H, replace(base, accel_noise_variance=0.0))
+    n = noisy.accel_measured - clean.accel_measured
+    changes = np.flatnonzero(np.any(np.abs(np.diff(n, axis=0)) > 1e-9, axis=1)) + 1
+    assert np.all(changes % 20 == 0) and changes.size == 2.0 * 50  # t = 2 s measured too
+
+
+def test_edited_gains_file_is_read_again(tmp_path) -> None:
+    """The controller arrays are cached; editing the gains file (even keeping its mtime)
+    must change the run."""
+    import json
+    import os
+
+    path = tmp_path / "g.json"
+    path.write_text(json.dumps({"K1": [-4173.8, -1980.8, -347.9, -24.2], "K2": [-2.53, -1.85]}))
+    cfg = SimConfig(controller="hinf", duration=3.0, gains=str(path), record_every=0)
+    first = simulate(H, cfg).metrics["E_yaw_rad"]
+    stat = os.stat(path)
+    path.write_text(json.dumps({"K1": [-4173.8, -1980.8, -347.9, -24.2], "K2": [-6.0, -4.0]}))
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    second = simulate(H, cfg).metrics["E_yaw_rad"]
+    assert second != pytest.approx(first, rel=1e-3)
+
+
+def test_afc_cutoffs_are_checked_and_may_be_a_list() -> None:
+    cfg = SimConfig(controller="afc_hinf", duration=1.0, record_every=0)
+    a = simulate(H, replace(cfg, afc_cutoffs=[5.0, 10.0, 10.0])).metrics  # type: ignore[arg-type]
+    assert a == simulate(H, cfg).metrics
+    with pytest.raises(ValueError, match="afc_cutoffs"):
+        simulate(H, replace(cfg, afc_cutoffs=(5.0, -1.0, 10.0)))

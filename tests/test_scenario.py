@@ -220,19 +220,19 @@ INVALID = [
     ),
     # run size: an overflowing step count, too many steps, too many recorded rows
     ("duration-overflow", _edit("duration = 100.0", "duration = 1e308"), "duration", "at most"),
-    ("duration-too-long", _edit("duration = 100.0", "duration = 1e12"), "duration", "1e8 steps"),
+    ("duration-too-long", _edit("duration = 100.0", "duration = 1e12"), "duration", "2e7 steps"),
     ("dt-too-small", _edit("dt = 0.001", "dt = 1e-9"), "simulation.dt", "at least"),
     (
         "dt-overflow",
         _edit("dt = 0.001", "dt = 1e-310"),
         "simulation.dt",
-        "1e8 steps",
+        "2e7 steps",
     ),
     (
         "too-many-recorded-rows",
-        _edit("duration = 100.0", "duration = 100000.0"),
+        _edit("duration = 100.0", "duration = 20000.0"),
         "simulation.record_every",
-        "record_every >= 6, or 0",
+        "record_every >= 5, or 0",
     ),
     (
         "control-period-too-long",

@@ -36,3 +36,13 @@ def test_hypotheses_score_and_block_update(tmp_path: Path, monkeypatch: pytest.M
     text = doc.read_text()
     assert text.startswith("intro\n") and text.endswith("outro\n") and "old" not in text
     assert "| linear rotor |" in text and "| **paper, Tables 3-4** |" in text
+
+
+def test_run_variant_keeps_the_nominal_design_model() -> None:
+    """A truth-only change (a 19 N thrust offset) must be invisible to the controller: the
+    H-infinity DC error appears; with the controller told, it would not."""
+    nominal = load_helicopter("paper")
+    v = hyp.Variant("t", {"rotor": "linear", "plant": "design"}, {"S_TM2": 39.8 + 19.0})
+    e_pos = hyp.run_variant(v, nominal)[0]  # exp3 H-inf position
+    told = hyp.Variant("t", {"rotor": "linear", "plant": "design"})
+    assert e_pos > 2.0 * hyp.run_variant(told, nominal)[0]

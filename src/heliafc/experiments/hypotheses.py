@@ -43,12 +43,19 @@ class Variant:
     config: dict[str, object] = field(default_factory=dict)
     truth: dict[str, float] = field(default_factory=dict)
     body_forces: bool = False
+    sine_phase_from_start: bool = False
+
+
+def _offset(name: str, delta: float) -> dict[str, float]:
+    """The nominal value of an S constant plus ``delta``, for the truth only."""
+    nominal: float = getattr(load_helicopter("paper").simplified_aero, name)
+    return {name: nominal + delta}
 
 
 def _thrust(dN: float) -> dict[str, float]:
     """Truth thrust offset of dN newtons at every collective, through S_TM2 of the `linear`
     rotor or the design plant (the controller keeps the nominal S_TM2)."""
-    return {"S_TM2": 39.8 + dN}
+    return _offset("S_TM2", dN)
 
 
 VARIANTS: tuple[Variant, ...] = (
@@ -57,6 +64,16 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("linear rotor", {"rotor": "linear"}),
     Variant("design plant as truth", {"plant": "design"}),
     Variant("linear, forces in the body frame", {"rotor": "linear"}, body_forces=True),
+    Variant(
+        "linear, sines start at zero phase (sin(omega (t - start)))",
+        {"rotor": "linear"},
+        sine_phase_from_start=True,
+    ),
+    Variant("linear, continuous controller", {"rotor": "linear", "control_rate": None}),
+    Variant("linear, controller (and noise) at 500 Hz", {"rotor": "linear", "control_rate": 500.0}),
+    Variant(
+        "linear, truth main-rotor torque +0.05 N m", {"rotor": "linear"}, _offset("S_QM2", 0.05)
+    ),  # fmt: skip
     Variant(
         "linear, noise variance 0.0231 read as a std",
         {"rotor": "linear", "accel_noise_variance": 0.0231**2},
@@ -87,6 +104,14 @@ def _config(exp: str, controller: str, v: Variant) -> SimConfig:
             cfg,
             disturbances=tuple(
                 dataclasses.replace(d, frame="body") if d.kind.startswith("force") else d
+                for d in cfg.disturbances
+            ),
+        )
+    if v.sine_phase_from_start:
+        cfg = dataclasses.replace(
+            cfg,
+            disturbances=tuple(
+                dataclasses.replace(d, phase=-d.omega * d.start) if d.kind.endswith("sine") else d
                 for d in cfg.disturbances
             ),
         )

@@ -19,7 +19,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from heliafc.model.disturbance import FRAMES, KINDS, DisturbanceSpec
+from heliafc.model.disturbance import (
+    FRAMES,
+    KINDS,
+    MAX_GUST_SAMPLES,
+    DisturbanceSpec,
+    gust_step,
+)
 from heliafc.params import Helicopter, ParameterError, load_helicopter, read_toml
 from heliafc.sim.config import CONTROLLERS, PLANTS, ROTORS, SimConfig
 from heliafc.sim.kernel import POSITION_LIMIT
@@ -690,6 +696,13 @@ def _disturbance(c: _Checker, d: dict[str, Any], key: str, duration: float) -> D
     tau = 1.0
     if kind.endswith("gust"):
         tau = c.number(d, "tau", f"{key}.tau", 1.0, positive=True)
+        span = min(end, duration) - start
+        if span / gust_step(tau) > MAX_GUST_SAMPLES - 2:
+            raise c.fail(
+                f"{key}.tau",
+                f"a gust of {span:g} s at a sample step of {gust_step(tau):g} s needs more than "
+                f"{MAX_GUST_SAMPLES} samples; shorten it (start/end) or raise tau",
+            )
         for i, v in enumerate(amplitude):
             if v < 0.0:
                 raise c.fail(

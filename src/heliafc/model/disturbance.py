@@ -15,7 +15,7 @@ Gusts (beyond the paper) are first-order Gauss-Markov processes per axis:
 stationary, zero mean, standard deviation ``amplitude`` and correlation time
 ``tau`` (autocorrelation exp(-|lag| / tau), a low-pass of white noise with
 corner 1/tau rad/s). A realization is drawn exactly at a sample step of
-tau / 20 (at most 10 ms) from a seeded generator and interpolated linearly in
+tau / 20 (within 1-10 ms) from a seeded generator and interpolated linearly in
 time, so the same seed gives the same gust and the compiled kernel only reads
 a table.
 
@@ -32,7 +32,15 @@ import numpy as np
 
 from heliafc._jit import jit
 
-__all__ = ["KINDS", "DisturbanceSpec", "disturbance_at", "gust_samples", "pack_disturbances"]
+__all__ = [
+    "KINDS",
+    "MAX_GUST_SAMPLES",
+    "DisturbanceSpec",
+    "disturbance_at",
+    "gust_samples",
+    "gust_step",
+    "pack_disturbances",
+]
 
 KINDS = ("force_step", "force_sine", "moment_step", "moment_sine", "force_gust", "moment_gust")
 FRAMES = ("inertial", "body")
@@ -92,6 +100,15 @@ class DisturbanceSpec:
             raise ValueError(f"a gust needs tau > 0 s, got {self.tau}")
 
 
+#: Largest gust realization accepted, in samples (per gust).
+MAX_GUST_SAMPLES = 5 * 10**6
+
+
+def gust_step(tau: float) -> float:
+    """Sample step of a gust realization, s: tau / 20, within [1 ms, 10 ms]."""
+    return min(max(tau / 20.0, 1e-3), 0.01)
+
+
 def gust_samples(
     spec: DisturbanceSpec, duration: float, rng: np.random.Generator
 ) -> tuple[np.ndarray, float]:
@@ -100,19 +117,28 @@ def gust_samples(
     Returns the samples (n, 3) and the sample rate (1/s). The first sample is
     drawn from the stationary distribution; then x_{k+1} = phi x_k +
     sqrt(1 - phi^2) sigma w_k with phi = exp(-h / tau), the exact
-    discretization of the Gauss-Markov process at step h.
+    discretization of the Gauss-Markov process at the step h of
+    :func:`gust_step`.
     """
-    h = min(spec.tau / 20.0, 0.01)
+    from scipy.signal import lfilter
+
+    h = gust_step(spec.tau)
     stop = min(spec.end, duration)
     n = max(2, math.ceil((stop - spec.start) / h) + 2)
+    if n > MAX_GUST_SAMPLES:
+        raise ValueError(
+            f"a gust of {stop - spec.start:g} s at a step of {h:g} s needs {n} samples, "
+            f"more than {MAX_GUST_SAMPLES}"
+        )
     sigma = np.asarray(spec.amplitude, dtype=float)
     phi = math.exp(-h / spec.tau)
     w = rng.standard_normal((n, 3))
     x = np.empty((n, 3))
-    x[0] = sigma * w[0]
-    q = math.sqrt(1.0 - phi * phi)
-    for k in range(1, n):
-        x[k] = phi * x[k - 1] + q * sigma * w[k]
+    for k in range(3):
+        # x_0 = sigma w_0; x_k = phi x_{k-1} + q sigma w_k (lfilter with initial state)
+        q = math.sqrt(1.0 - phi * phi) * sigma[k]
+        x[0, k] = sigma[k] * w[0, k]
+        x[1:, k] = lfilter([q], [1.0, -phi], w[1:, k], zi=[phi * x[0, k]])[0]
     return x, 1.0 / h
 
 
@@ -123,12 +149,14 @@ def pack_disturbances(
 ) -> np.ndarray:
     """Flat float64 table for the compiled kernel.
 
-    Gusts are drawn here: gust i of the list uses the generator
-    ``numpy.random.default_rng([seed, 1, i])``, a stream independent of the
-    measurement noise (``default_rng(seed)``), over ``duration`` seconds.
+    Gusts are drawn here: the j-th gust of the list (counting gusts only) uses
+    ``numpy.random.default_rng(SeedSequence(seed, spawn_key=(1, j)))``, a stream
+    independent of the measurement noise (``default_rng(seed)``), over
+    ``duration`` seconds.
     """
     rows: list[np.ndarray] = []
-    for i, s in enumerate(specs):
+    n_gusts = 0
+    for s in specs:
         head = np.zeros(D_COLS)
         head[D_KIND] = KINDS.index(s.kind)
         head[D_FRAME] = FRAMES.index(s.frame)
@@ -137,7 +165,9 @@ def pack_disturbances(
         if s.kind.endswith("gust"):
             if not duration > 0.0:
                 raise ValueError("pack_disturbances: a gust needs the run's duration")
-            samples, rate = gust_samples(s, duration, np.random.default_rng([seed, 1, i]))
+            rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1, n_gusts)))
+            n_gusts += 1
+            samples, rate = gust_samples(s, duration, rng)
             head[D_NSAMP] = samples.shape[0]
             head[D_RATE] = rate
             data = np.zeros((samples.shape[0], D_COLS))

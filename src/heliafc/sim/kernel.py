@@ -286,7 +286,7 @@ def run_kernel(
         t = k * dt
         # --- controller -----------------------------------------------------
         if continuous:
-            nz = noise[k]
+            nz = noise[k % noise.shape[0]]
             ok = _closed_loop_rhs(
                 t, X, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist, K1, K2,
                 u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u, acc, k1,
@@ -301,7 +301,7 @@ def run_kernel(
             plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, k1, acc)
             s = k // steps_per_sample
             for i in range(6):
-                acc_meas[i] = acc[i] + noise[s, i]
+                acc_meas[i] = acc[i] + noise[s % noise.shape[0], i]
             phi, theta, psi = euler_from_rot(R)
             reference_at(ref0, ref_sines, t, ref)
             vt[:] = 0.0
@@ -336,13 +336,14 @@ def run_kernel(
             out_x[n_rec, :] = X[0:N_STATE]
             out_u[n_rec, :] = u
             out_acc[n_rec, :] = acc_meas
-            out_ref[n_rec, :] = ref[0:4]
+            out_ref[n_rec, 0:3] = ref[0:3]
+            out_ref[n_rec, 3] = wrap_angle(ref[3])
             n_rec += 1
         if k == n_steps:
             break
         # --- RK4 step -------------------------------------------------------
         if continuous:
-            nz = noise[k]
+            nz = noise[k % noise.shape[0]]
             for i in range(nX):
                 Xs[i] = X[i] + 0.5 * dt * k1[i]
             ok2 = _closed_loop_rhs(

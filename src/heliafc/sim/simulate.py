@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
-import os
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -37,10 +38,10 @@ __all__ = ["ControllerArrays", "controller_arrays", "simulate", "steps"]
 _EMPTY2 = np.zeros((0, 0))
 
 
-#: Largest run accepted, in RK4 steps (1e5 simulated seconds at 1 ms).
-MAX_STEPS = 10**8
-#: Largest recorded time series accepted, in rows (about 4 GB; use ``record_every``).
-MAX_RECORDED_ROWS = 2 * 10**7
+#: Largest run accepted, in RK4 steps (2e4 simulated seconds at 1 ms).
+MAX_STEPS = 2 * 10**7
+#: Largest recorded time series accepted, in rows (about 1 GB; use ``record_every``).
+MAX_RECORDED_ROWS = 5 * 10**6
 
 
 def steps(config: SimConfig) -> tuple[int, int]:
@@ -89,15 +90,15 @@ class ControllerArrays:
         self.yaw = tuple(np.ascontiguousarray(a, dtype=float) for a in yaw)
 
 
-def _gains_stamp(gains: str) -> float:
-    """Modification time of a gains file (0 for the named gain sets), so an edited file is
-    read again by :func:`controller_arrays`."""
+def _gains_stamp(gains: str) -> str:
+    """Content hash of a gains file ('' for the named gain sets), so an edited file is read
+    again by :func:`controller_arrays`."""
     if gains in ("paper", "synthesized"):
-        return 0.0
+        return ""
     try:
-        return os.stat(gains).st_mtime
+        return hashlib.sha256(Path(gains).read_bytes()).hexdigest()
     except OSError:
-        return 0.0
+        return ""
 
 
 @lru_cache(maxsize=16)
@@ -105,7 +106,7 @@ def controller_arrays(
     controller: str,
     gains: str,
     sample_period: float | None,
-    stamp: float = 0.0,
+    stamp: str = "",
     afc_cutoffs: tuple[float, float, float] = (5.0, 10.0, 10.0),
 ) -> ControllerArrays:
     """Gains (Eq. 66-67, synthesized, or a gains file) and AFC matrices (Eq. 68 + yaw prefilter).
@@ -196,8 +197,15 @@ def simulate(helicopter: Helicopter, config: SimConfig, design: Helicopter | Non
     )
 
     period = None if continuous else sps * config.dt
+    cutoffs = tuple(float(c) for c in config.afc_cutoffs)
+    if len(cutoffs) != 3 or not all(c > 0.0 and math.isfinite(c) for c in cutoffs):
+        raise ValueError(f"afc_cutoffs must be three finite numbers > 0, got {config.afc_cutoffs}")
     ca = controller_arrays(
-        config.controller, config.gains, period, _gains_stamp(config.gains), config.afc_cutoffs
+        config.controller,
+        config.gains,
+        period,
+        _gains_stamp(config.gains),
+        (cutoffs[0], cutoffs[1], cutoffs[2]),
     )
     noise = _measurement_noise(config, n_steps, sps)
 
@@ -264,6 +272,8 @@ def _measurement_noise(config: SimConfig, n_steps: int, sps: int) -> np.ndarray:
     made at that rate and held between draws.
     """
     n_meas = n_steps + 1 if sps == 0 else (n_steps + sps - 1) // sps
+    if config.accel_noise_variance == 0.0:
+        return np.zeros((1, 6))  # the kernel reuses a single row
     std = math.sqrt(config.accel_noise_variance)
     rng = np.random.default_rng(config.seed)
     if config.accel_noise_rate is None:
