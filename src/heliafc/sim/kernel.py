@@ -257,10 +257,7 @@ def run_kernel(
     X = np.zeros(nX)
     X[0:N_STATE] = x0
     X[N_STATE] = TM0
-    k1 = np.zeros(nX)
-    k2 = np.zeros(nX)
-    k3 = np.zeros(nX)
-    k4 = np.zeros(nX)
+    ks = np.zeros((4, nX))  # RK4 stage derivatives
     Xs = np.zeros(nX)
     ws = np.zeros(W_SIZE)
     wp = np.zeros(9)  # plant_rhs scratch
@@ -289,7 +286,7 @@ def run_kernel(
             nz = noise[k % noise.shape[0]]
             ok = _closed_loop_rhs(
                 t, X, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist, K1, K2,
-                u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u, acc, k1,
+                u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u, acc, ks[0],
             )  # fmt: skip
             if not ok:
                 status = ST_SINGULAR
@@ -298,7 +295,7 @@ def run_kernel(
                 acc_meas[i] = acc[i]
         elif k % steps_per_sample == 0 and k < n_steps:
             x = X[0:N_STATE]
-            plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, k1, acc)
+            plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, ks[0], acc)
             s = k // steps_per_sample
             for i in range(6):
                 acc_meas[i] = acc[i] + noise[s % noise.shape[0], i]
@@ -341,49 +338,30 @@ def run_kernel(
             n_rec += 1
         if k == n_steps:
             break
-        # --- RK4 step -------------------------------------------------------
-        if continuous:
-            nz = noise[k % noise.shape[0]]
-            for i in range(nX):
-                Xs[i] = X[i] + 0.5 * dt * k1[i]
-            ok2 = _closed_loop_rhs(
-                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist,
-                K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k2,
-            )  # fmt: skip
-            for i in range(nX):
-                Xs[i] = X[i] + 0.5 * dt * k2[i]
-            ok3 = _closed_loop_rhs(
-                t + 0.5 * dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist,
-                K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k3,
-            )  # fmt: skip
-            for i in range(nX):
-                Xs[i] = X[i] + dt * k3[i]
-            ok4 = _closed_loop_rhs(
-                t + dt, Xs, nz, P, Pc, plant_kind, rotor_kind, ctrl_kind, saturate, ref0, ref_sines, ref, dist,
-                K1, K2, u_trim, Azp, Bzp, Czp, Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, k4,
-            )  # fmt: skip
-            if not (ok2 and ok3 and ok4):
-                status = ST_SINGULAR
-                break
-            for i in range(nX):
-                X[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        else:
-            x = X[0:N_STATE]
-            plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, k1, acc)
-            for i in range(N_STATE):
-                Xs[i] = x[i] + 0.5 * dt * k1[i]
-            plant_rhs(t + 0.5 * dt, Xs, u, P, plant_kind, rotor_kind, dist,
-                      wp, R, k2, acc)  # fmt: skip
-            for i in range(N_STATE):
-                Xs[i] = x[i] + 0.5 * dt * k2[i]
-            plant_rhs(t + 0.5 * dt, Xs, u, P, plant_kind, rotor_kind, dist,
-                      wp, R, k3, acc)  # fmt: skip
-            for i in range(N_STATE):
-                Xs[i] = x[i] + dt * k3[i]
-            plant_rhs(t + dt, Xs, u, P, plant_kind, rotor_kind, dist,
-                      wp, R, k4, acc)  # fmt: skip
-            for i in range(N_STATE):
-                x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        # --- RK4 step: stage j at t + c_j dt from X + c_j dt k_{j-1} ------------
+        # (continuous: the whole closed loop; sampled: the plant, inputs held)
+        n_rk = nX if continuous else N_STATE
+        if not continuous:
+            plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, ks[0], acc)
+        ok = True
+        for j in range(1, 4):
+            c = 1.0 if j == 3 else 0.5
+            for i in range(n_rk):
+                Xs[i] = X[i] + c * dt * ks[j - 1, i]
+            if continuous:
+                if not _closed_loop_rhs(
+                    t + c * dt, Xs, noise[k % noise.shape[0]], P, Pc, plant_kind, rotor_kind,
+                    ctrl_kind, saturate, ref0, ref_sines, ref, dist, K1, K2, u_trim, Azp, Bzp, Czp,
+                    Azy, Bzy, Czy, ws, R, B44, W45, u_cmd, u_stage, acc, ks[j],
+                ):  # fmt: skip
+                    ok = False
+            else:
+                plant_rhs(t + c * dt, Xs, u, P, plant_kind, rotor_kind, dist, wp, R, ks[j], acc)
+        if not ok:
+            status = ST_SINGULAR
+            break
+        for i in range(n_rk):
+            X[i] += dt / 6.0 * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
         _normalize_quat(X)
         status = _check(X[0:N_STATE], R)
         if status != ST_OK:
