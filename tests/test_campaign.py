@@ -455,3 +455,17 @@ def test_end_to_end_real_simulation(scenario: Any, tmp_path: Path) -> None:
     for ctrl in short.controllers:
         assert {r[f"{ctrl}.status"] for r in rows} <= {"ok", "diverged"}
         assert all(float(r[f"{ctrl}.E_position_m"]) >= 0.0 for r in rows)
+
+
+def test_varying_an_unused_S_constant_warns(tmp_path: Path, capsys: Any) -> None:
+    """exp1 simulates the `bemt` rotor, which uses no S constant: a draw of S_TM1 changes
+    nothing in the plant (the controller keeps the nominal), so the command says so."""
+    from heliafc.experiments.campaign import inert_parameters, parse_vary
+    from heliafc.experiments.scenario import load_scenario
+
+    args = _args(runs=2, out=tmp_path / "c", vary=["S_TM1=5%", "mass=5%"], no_progress=True)
+    assert main_montecarlo(args, run_fn=FakeSim()) == 0
+    err = capsys.readouterr().err
+    assert "warning: --vary S_TM1 has no effect" in err and "mass" not in err
+    linear = load_scenario("exp1").replace(rotor="linear")
+    assert inert_parameters(linear, [parse_vary("S_TM1=5%")]) == []

@@ -1092,6 +1092,20 @@ def _load(scenario: Any) -> Any:
     return scenario
 
 
+def inert_parameters(scenario: Any, vary: Sequence[VarySpec]) -> list[str]:
+    """Varied names that cannot change this scenario's runs.
+
+    Draws change the plant only (the controller keeps the nominal design model),
+    and the truth model uses the S constants of Eq. (30) only with the ``linear``
+    rotor or the ``design`` plant; with ``bemt`` or ``printed`` an ``S_*`` draw
+    changes nothing.
+    """
+    sc = _load(scenario)
+    if sc.plant == "design" or sc.rotor == "linear":
+        return []
+    return [v.name for v in vary if v.name.startswith("S_")]
+
+
 def _helicopter_of(scenario: Any) -> Helicopter:
     if hasattr(scenario, "load_helicopter"):
         heli: Helicopter = scenario.load_helicopter()
@@ -1351,6 +1365,17 @@ def main_montecarlo(args: argparse.Namespace, run_fn: RunFn | None = None) -> in
     except CampaignError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
+    try:
+        inert = inert_parameters(args.scenario, vary)
+    except (ValueError, ParameterError) as exc:
+        print(f"{prog}: error: {_one_line(str(exc))}", file=sys.stderr)
+        return 2
+    if inert:
+        print(
+            f"{prog}: warning: --vary {', '.join(inert)} has no effect: the truth model of this "
+            "scenario uses no S constant (only rotor 'linear' or plant 'design' do)",
+            file=sys.stderr,
+        )
     old = None
     try:
         old = signal.signal(signal.SIGTERM, _sigterm)
