@@ -15,7 +15,7 @@ from scipy.linalg import expm
 
 from heliafc.control.estimate import estimate_disturbance
 from heliafc.control.gains import PAPER_K1_AXIS, PAPER_K2
-from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.disturbance import DisturbanceSpec, pack_disturbances
 from heliafc.model.layout import pack_params
 from heliafc.model.plant import DESIGN, ROTOR_LINEAR, plant_rhs

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from heliafc.control.feedback_linearization import fl_terms, solve4
-from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.layout import pack_params
 from heliafc.model.plant import design_loads
 from heliafc.model.rigid_body import euler_from_rot, euler_to_quat, quat_to_rot

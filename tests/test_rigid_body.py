@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, pack_params
 from heliafc.model.plant import DESIGN, ROTOR_LINEAR, plant_rhs
 from heliafc.model.rigid_body import euler_from_rot, euler_to_quat, quat_to_rot

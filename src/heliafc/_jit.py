@@ -12,7 +12,7 @@ from typing import Any, TypeVar
 
 from numba import njit
 
-__all__ = ["jit"]
+__all__ = ["jit", "jit_inline"]
 
 F = TypeVar("F")
 
@@ -20,4 +20,12 @@ F = TypeVar("F")
 def jit(func: F) -> F:
     """Compile ``func`` with numba (``njit``, cached, numpy error model)."""
     compiled: Any = njit(cache=True, error_model="numpy")(func)
+    return compiled
+
+
+def jit_inline(func: F) -> F:
+    """Like :func:`jit`, and inlined into its callers by numba (at the IR level): for the
+    small per-sample functions of the kernel, whose call overhead with many array
+    arguments would otherwise be paid at every sample."""
+    compiled: Any = njit(cache=True, error_model="numpy", inline="always")(func)
     return compiled

@@ -67,7 +67,7 @@ from typing import Any
 import numpy as np
 
 from heliafc.control.estimate import estimate_disturbance
-from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.inverse_aero import inverse_aero
 from heliafc.control.law import CTRL_AFC, control_output
 from heliafc.model.disturbance import DisturbanceSpec, pack_disturbances
 from heliafc.model.layout import N_STATE, P_G, P_LIM_HI, P_LIM_LO, P_M, pack_params

@@ -42,8 +42,20 @@ __all__ = [
     "pack_disturbances",
 ]
 
-KINDS = ("force_step", "force_sine", "moment_step", "moment_sine", "force_gust", "moment_gust")
-FRAMES = ("inertial", "body")
+# Disturbance kinds: the code in the packed table, and the name in scenarios (KINDS[code]).
+FORCE_STEP, FORCE_SINE, MOMENT_STEP, MOMENT_SINE, FORCE_GUST, MOMENT_GUST = range(6)
+KIND_CODES = {
+    "force_step": FORCE_STEP,
+    "force_sine": FORCE_SINE,
+    "moment_step": MOMENT_STEP,
+    "moment_sine": MOMENT_SINE,
+    "force_gust": FORCE_GUST,
+    "moment_gust": MOMENT_GUST,
+}
+KINDS = tuple(KIND_CODES)
+FRAME_INERTIAL, FRAME_BODY = 0, 1
+FRAME_CODES = {"inertial": FRAME_INERTIAL, "body": FRAME_BODY}
+FRAMES = tuple(FRAME_CODES)
 
 # Columns of the packed table (step and sine rows).
 D_KIND, D_FRAME, D_START, D_END, D_AX, D_AY, D_AZ, D_OMEGA, D_PHASE = range(9)
@@ -158,8 +170,8 @@ def pack_disturbances(
     n_gusts = 0
     for s in specs:
         head = np.zeros(D_COLS)
-        head[D_KIND] = KINDS.index(s.kind)
-        head[D_FRAME] = FRAMES.index(s.frame)
+        head[D_KIND] = KIND_CODES[s.kind]
+        head[D_FRAME] = FRAME_CODES[s.frame]
         head[D_START] = s.start
         head[D_END] = s.end
         if s.kind.endswith("gust"):
@@ -197,17 +209,18 @@ def disturbance_at(table: np.ndarray, t: float, out: np.ndarray) -> None:
         kind = int(table[i, D_KIND])
         row = i
         i += 1
-        if kind >= 4:  # gust: header, then its samples
+        gust = kind == FORCE_GUST or kind == MOMENT_GUST
+        if gust:  # header, then its samples
             i += int(table[row, D_NSAMP])
         if t < table[row, D_START] or t >= table[row, D_END]:
             continue
-        if kind == 2 or kind == 3 or kind == 5:
+        if kind == MOMENT_STEP or kind == MOMENT_SINE or kind == MOMENT_GUST:
             base = 6
-        elif int(table[row, D_FRAME]) == 1:
+        elif int(table[row, D_FRAME]) == FRAME_BODY:
             base = 3
         else:
             base = 0
-        if kind >= 4:
+        if gust:
             n = int(table[row, D_NSAMP])
             s = (t - table[row, D_START]) * table[row, D_RATE]
             j = min(int(s), n - 2)
@@ -217,7 +230,7 @@ def disturbance_at(table: np.ndarray, t: float, out: np.ndarray) -> None:
                 out[base + k] += a + f * (b - a)
             continue
         scale = 1.0
-        if kind == 1 or kind == 3:
+        if kind == FORCE_SINE or kind == MOMENT_SINE:
             scale = math.sin(table[row, D_OMEGA] * t + table[row, D_PHASE])
         for k in range(3):
             out[base + k] += scale * table[row, D_AX + k]

@@ -19,9 +19,6 @@ STATE_NAMES = (
     "x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3", "p", "q", "r",
 )  # fmt: skip
 
-# --- inputs: (a1s, b1s, theta_M, theta_T), rad, in the order of INPUT_NAMES --
-N_INPUT = 4
-
 # --- parameter vector ------------------------------------------------------
 P_G, P_M, P_IXX, P_IYY, P_IZZ, P_HM, P_YM, P_LM, P_HT, P_LT = range(10)
 # rotor blocks: rho, Omega, a, b, c, R1, R0, cd, K_flap
@@ -56,4 +53,4 @@ def pack_params(h: Helicopter) -> np.ndarray:
     return p
 
 
-__all__ = ["INPUT_NAMES", "N_INPUT", "N_PARAM", "N_STATE", "STATE_NAMES", "pack_params"]
+__all__ = ["INPUT_NAMES", "N_PARAM", "N_STATE", "STATE_NAMES", "pack_params"]

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root
 
-from heliafc.control.inverse_aero import inverse_aero
+from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.layout import P_G, P_M, pack_params
 from heliafc.model.plant import (
     ROTOR_BEMT,
@@ -20,7 +20,15 @@ from heliafc.model.plant import (
 from heliafc.model.rigid_body import euler_to_quat, quat_to_rot
 from heliafc.params import Helicopter
 
-__all__ = ["Trim", "hover_trim", "rotor_code"]
+__all__ = ["TRIM_TOLERANCE", "Trim", "TrimError", "hover_trim", "rotor_code"]
+
+#: Largest force or moment residual of a trim accepted, as a fraction of the weight m g.
+TRIM_TOLERANCE = 1e-9
+
+
+class TrimError(ValueError):
+    """The truth model has no hover trim near the design model's (the solver failed)."""
+
 
 _ROTOR_CODES = {"bemt": ROTOR_BEMT, "printed": ROTOR_PRINTED, "linear": ROTOR_LINEAR}
 
@@ -96,6 +104,11 @@ def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: flo
     sol = root(lambda z: _hover_residual(P, code, z, psi), z0, method="hybr", tol=1e-14)
     z = sol.x
     r = _hover_residual(P, code, z, psi)
+    if not sol.success or not np.all(np.abs(r) <= TRIM_TOLERANCE * mg):
+        raise TrimError(
+            f"hover trim of the {rotor} rotor model failed: {sol.message.strip()} "
+            f"(largest residual {float(np.max(np.abs(r))):.3g} N or N m)"
+        )
     zu = np.ascontiguousarray(z[:4])
     TM, QM, TT, QT = rotor_loads(P, code, zu, np.zeros(3), np.zeros(3))
     return Trim(

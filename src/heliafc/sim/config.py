@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from heliafc.control.controllers import CONTROLLERS
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.sim.reference import ReferenceSine
 
 __all__ = ["CONTROLLERS", "PLANTS", "ROTORS", "SimConfig"]
 
-CONTROLLERS = ("trim", "hinf", "afc_hinf")
 PLANTS = ("full", "design")
 ROTORS = ("bemt", "printed", "linear")
 
@@ -20,10 +20,11 @@ class SimConfig:
 
     Parameters
     ----------
-    controller : {"trim", "hinf", "afc_hinf"}
+    controller : str
+        A registered controller (:data:`CONTROLLERS`, docs/controllers.md):
         ``trim``: hover trim held open loop plus a PD attitude hold (a test
         placeholder); ``hinf``: Eq. (19) + (31) with v = K x; ``afc_hinf``:
-        v = K x + v~ (Eq. 59).
+        v = K x + v~ (Eq. 59); and the baselines of docs/baselines.md.
     plant : {"full", "design"}
         ``full``: truth model Eq. (1)-(10); ``design``: the simplified model
         Eq. (12), (30) (no delta_F), on which the feedback linearization is exact.
@@ -38,7 +39,9 @@ class SimConfig:
         (controller evaluated at every RK4 stage, its states integrated with
         the plant's).
     initial_position, initial_yaw
-        m (NED), rad. The vehicle starts level, at rest, with trimmed thrust.
+        m (NED), rad. The vehicle starts level, at rest, holding the
+        controller's initial inputs (the design model's hover inputs, Eq. 31;
+        the truth model's trim for ``trim``).
     reference_position, reference_yaw
         Set-point, m and rad.
     reference_sines

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -10,40 +9,11 @@ import numpy as np
 
 from heliafc.model.layout import STATE_NAMES
 from heliafc.params import INPUT_NAMES
+from heliafc.sim import kernel as K
 from heliafc.sim.config import SimConfig
+from heliafc.sim.status import ExitReason, Status
 
-__all__ = ["ExitReason", "Result", "Status"]
-
-
-class Status(enum.Enum):
-    """How a run ended, as reported in summaries."""
-
-    OK = "ok"
-    DIVERGED = "diverged"
-
-
-class ExitReason(enum.IntEnum):
-    """Every way a run can end; codes shared with the compiled kernel."""
-
-    COMPLETED = 0
-    NONFINITE = 1
-    POSITION_ENVELOPE = 2
-    ATTITUDE_ENVELOPE = 3
-    SINGULAR_CONTROL = 4
-
-    @property
-    def description(self) -> str:
-        """Human-readable reason ('' for a completed run)."""
-        return _DESCRIPTIONS[self]
-
-
-_DESCRIPTIONS = {
-    ExitReason.COMPLETED: "",
-    ExitReason.NONFINITE: "state became NaN or inf",
-    ExitReason.POSITION_ENVELOPE: "left the envelope: |x|, |y| or |z| > 1 km",
-    ExitReason.ATTITUDE_ENVELOPE: "left the envelope: |roll| or |pitch| >= 85 deg",
-    ExitReason.SINGULAR_CONTROL: "feedback linearization singular (B of Eq. 19 not invertible)",
-}
+__all__ = ["ExitReason", "Result", "Status", "make_result"]
 
 
 def euler_from_quaternions(q: np.ndarray) -> np.ndarray:
@@ -79,7 +49,10 @@ class Result:
     metrics : dict
         E_position_m, E_yaw_rad (Eq. 72 over every step of the run),
         final_position_error_m, final_yaw_error_rad, max_abs_roll_rad,
-        max_abs_pitch_rad, inputs_min, inputs_max (dicts by input name).
+        max_abs_pitch_rad, inputs_min, inputs_max (dicts by input name),
+        max_abs_heading_error_rad (the unwrapped heading error's largest
+        magnitude) and heading_lost_time_s (first time it exceeded pi, None
+        if never).
     """
 
     config: SimConfig
@@ -111,7 +84,7 @@ class Result:
     def summary(self) -> dict[str, Any]:
         """JSON-ready status and metrics."""
         out: dict[str, Any] = {"status": self.status.value}
-        if self.status is Status.DIVERGED:
+        if self.exit is not ExitReason.COMPLETED:
             out["reason"] = self.reason
             out["time"] = self.t_end
         out.update(self.metrics)
@@ -134,7 +107,55 @@ class Result:
         return cols
 
     def to_dataframe(self) -> Any:
-        """The time series as a pandas DataFrame (pandas must be installed)."""
-        import pandas as pd
+        """The time series as a pandas DataFrame (``pip install heliafc[pandas]``)."""
+        try:
+            import pandas as pd
+        except ModuleNotFoundError:
+            raise ModuleNotFoundError(
+                "Result.to_dataframe needs pandas: pip install 'heliafc[pandas]' "
+                "(or use Result.to_dict_of_arrays())"
+            ) from None
 
         return pd.DataFrame(self.to_dict_of_arrays())
+
+
+def make_result(
+    config: SimConfig, status: int, t_end: float, rows: np.ndarray, metrics: np.ndarray
+) -> Result:
+    """A :class:`Result` from the kernel's exit code, recording and metrics vector."""
+    exit_reason = ExitReason(status)
+    if exit_reason is not ExitReason.COMPLETED:
+        verdict = Status.DIVERGED
+    elif metrics[K.M_HEADING_LOST_T] >= 0.0:
+        verdict = Status.HEADING_LOST
+    else:
+        verdict = Status.OK
+    return Result(
+        config=config,
+        status=verdict,
+        exit=exit_reason,
+        t_end=t_end,
+        t=np.ascontiguousarray(rows[:, K.C_T]),
+        state=np.ascontiguousarray(rows[:, K.C_X : K.C_X + 13]),
+        inputs=np.ascontiguousarray(rows[:, K.C_U : K.C_U + 4]),
+        reference=np.ascontiguousarray(rows[:, K.C_REF : K.C_REF + 4]),
+        accel_measured=np.ascontiguousarray(rows[:, K.C_ACC : K.C_ACC + 6]),
+        metrics=metrics_dict(metrics),
+    )
+
+
+def metrics_dict(m: np.ndarray) -> dict[str, Any]:
+    """The named metrics of a kernel metrics vector."""
+    lost = float(m[K.M_HEADING_LOST_T])
+    return {
+        "E_position_m": float(m[K.M_E_POS]),
+        "E_yaw_rad": float(m[K.M_E_YAW]),
+        "final_position_error_m": float(m[K.M_FINAL_POS]),
+        "final_yaw_error_rad": float(m[K.M_FINAL_YAW]),
+        "max_abs_roll_rad": float(m[K.M_MAX_ROLL]),
+        "max_abs_pitch_rad": float(m[K.M_MAX_PITCH]),
+        "inputs_min": {n: float(m[K.M_UMIN + i]) for i, n in enumerate(INPUT_NAMES)},
+        "inputs_max": {n: float(m[K.M_UMAX + i]) for i, n in enumerate(INPUT_NAMES)},
+        "max_abs_heading_error_rad": float(m[K.M_MAX_HEADING]),
+        "heading_lost_time_s": lost if lost >= 0.0 else None,
+    }

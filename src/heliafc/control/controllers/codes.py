@@ -1,0 +1,11 @@
+"""Dispatch codes of the built-in controllers: the one table the compiled dispatch
+(:mod:`heliafc.control.controllers.dispatch`) and the registry
+(:mod:`heliafc.control.controllers`) both read."""
+
+from __future__ import annotations
+
+__all__ = ["AFC_HINF", "HINF", "TRIM"]
+
+TRIM = 0
+HINF = 1
+AFC_HINF = 2

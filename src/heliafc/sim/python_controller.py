@@ -1,0 +1,227 @@
+"""Controllers written in Python: the plant advanced in compiled code between samples.
+
+A Python controller is any object with two methods::
+
+    reset(setup)        # setup: heliafc.control.controllers.ControllerSetup
+    update(t, m) -> 4 inputs (a1s, b1s, theta_M, theta_T), rad
+
+``m`` is a :class:`Measurement`; its arrays are views of the loop's own
+buffers, valid during the call (copy what you keep). The loop runs at the
+scenario's control rate: measure (plant right-hand side at the held inputs
+plus the scenario's noise), ``update``, limits (75) when the scenario
+saturates, then :func:`heliafc.sim.kernel.advance_held` over one period.
+A malformed output (not four finite numbers) ends the run with
+``ExitReason.CONTROLLER_ERROR``; an exception in the controller propagates.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+from heliafc.control.controllers import ControllerSetup, controller_spec
+from heliafc.control.controllers.dispatch import controller_update
+from heliafc.control.controllers.interface import WORK_SIZE
+from heliafc.model.layout import N_STATE, pack_params
+from heliafc.params import Helicopter
+from heliafc.sim import kernel as K
+from heliafc.sim.config import SimConfig
+from heliafc.sim.reference import reference_at
+from heliafc.sim.result import Result, make_result
+from heliafc.sim.simulate import RunInputs
+from heliafc.sim.status import ExitReason
+
+__all__ = ["BuiltinController", "Measurement", "PythonController", "simulate_python"]
+
+
+class PythonController(Protocol):
+    """The two methods a controller written in Python has."""
+
+    def reset(self, setup: ControllerSetup) -> None: ...
+
+    def update(self, t: float, m: Measurement) -> Any: ...
+
+
+class Measurement:
+    """What a Python controller sees at a sample (SI units, NED, ZYX Euler angles).
+
+    Attributes
+    ----------
+    t : float
+        Time, s.
+    position, velocity : ndarray (3,)
+        NED, m and m/s.
+    quaternion : ndarray (4,)
+        Body to NED, scalar first.
+    euler : ndarray (3,)
+        Roll, pitch, yaw, rad.
+    omega : ndarray (3,)
+        Body rates, rad/s.
+    accel : ndarray (6,)
+        The measured accelerations the built-in controllers get: [p'' NED
+        (m/s^2), w' body (rad/s^2)], with the scenario's sensor model and noise.
+    state : ndarray (13,)
+        The plant state vector (:mod:`heliafc.model.layout`).
+    R : ndarray (3, 3)
+        Rotation body to NED.
+    ref_position, ref_velocity, ref_accel, ref_jerk, ref_snap : ndarray (3,)
+        Reference position and its first four derivatives.
+    ref_yaw, ref_yaw_rate, ref_yaw_accel : float
+        Reference heading and its first two derivatives.
+    reference : ndarray (18,)
+        All of them in the kernel's layout (:func:`heliafc.sim.reference.reference_at`).
+    """
+
+    def __init__(self, X: np.ndarray, acc: np.ndarray, R: np.ndarray, ref: np.ndarray) -> None:
+        self.t = 0.0
+        self.state = X
+        self.position, self.velocity = X[0:3], X[3:6]
+        self.quaternion, self.omega = X[6:10], X[10:13]
+        self.euler = np.zeros(3)
+        self.accel = acc
+        self.R = R
+        self.reference = ref
+        self.ref_position, self.ref_velocity = ref[0:3], ref[4:7]
+        self.ref_accel, self.ref_jerk, self.ref_snap = ref[8:11], ref[12:15], ref[15:18]
+
+    @property
+    def ref_yaw(self) -> float:
+        return float(self.reference[3])
+
+    @property
+    def ref_yaw_rate(self) -> float:
+        return float(self.reference[7])
+
+    @property
+    def ref_yaw_accel(self) -> float:
+        return float(self.reference[11])
+
+
+class BuiltinController:
+    """A registered controller as a Python controller object (for wrapping, testing, and
+    driving the gymnasium environment with an expert policy).
+
+    Runs the controller's compiled update; the same inputs as the kernel's loop.
+    """
+
+    def __init__(self, name: str) -> None:
+        self.spec = controller_spec(name)
+
+    def reset(self, setup: ControllerSetup) -> None:
+        self.Pc = pack_params(setup.design)
+        data = self.spec.build(setup)
+        self.cp, self.xc = data.params, data.state.copy()
+        self.h = float(setup.control_period or 0.0)
+        self.u_applied = data.initial_inputs.copy()
+        self.saturate = setup.config.saturate
+        lim = setup.helicopter.limits  # the plant applies its own limits (75)
+        self.lo, self.hi = np.array(lim.lower), np.array(lim.upper)
+        self.work, self.B, self.W45 = np.zeros(WORK_SIZE), np.zeros((4, 4)), np.zeros((4, 5))
+        self.u_cmd = np.zeros(4)
+
+    def update(self, t: float, m: Measurement) -> np.ndarray:
+        phi, theta, psi = (float(v) for v in m.euler)
+        ok = controller_update(
+            self.spec.code,
+            t,
+            self.h,
+            m.state,
+            m.R,
+            phi,
+            theta,
+            psi,
+            m.accel,
+            m.reference,
+            self.Pc,
+            self.cp,
+            self.xc,
+            self.u_applied,
+            self.u_cmd,
+            self.work,
+            self.B,
+            self.W45,
+        )
+        if not ok:
+            self.u_cmd[:] = np.nan  # ends the run as a controller error
+        self.u_applied[:] = np.clip(self.u_cmd, self.lo, self.hi) if self.saturate else self.u_cmd
+        return self.u_cmd
+
+
+def simulate_python(
+    helicopter: Helicopter, config: SimConfig, design: Helicopter | None, controller: Any
+) -> Result:
+    """Run ``controller`` (an object with ``reset`` and ``update``) on the plant."""
+    for method in ("reset", "update"):
+        if not callable(getattr(controller, method, None)):
+            raise TypeError(f"controller must have a {method}() method")
+    run = RunInputs(helicopter, config, design, code=-1)
+    if run.continuous:
+        raise ValueError("a controller written in Python needs a control_rate (sampled mode)")
+    setup = run.setup()
+    controller.reset(setup)
+    X = run.x0.copy()
+    u = setup.hover_inputs.copy()
+    acc, R, xdot, wp, ref = (
+        np.zeros(6),
+        np.zeros((3, 3)),
+        np.zeros(N_STATE),
+        np.zeros(9),
+        np.zeros(18),
+    )
+    m = Measurement(X, acc, R, ref)
+    lo, hi = helicopter.limits.lower, helicopter.limits.upper
+    K.init_metrics(run.metrics)
+    n_steps, sps, dt = run.n_steps, run.steps_per_sample, config.dt
+    status, n_rec, k, t = int(ExitReason.COMPLETED), 0, 0, 0.0
+    while k < n_steps:
+        t = k * dt
+        noise_row = run.noise[(k // sps) % run.noise.shape[0]]
+        m.euler[:] = K.measure(run.P, run.opts, t, X, u, run.dist, noise_row, acc, R, xdot, wp)
+        reference_at(run.ref0, run.ref_sines, t, ref)
+        m.t = t
+        u_cmd = np.asarray(controller.update(t, m), dtype=float)
+        if u_cmd.shape != (4,) or not np.all(np.isfinite(u_cmd)):
+            status = int(ExitReason.CONTROLLER_ERROR)
+            break
+        for i in range(4):
+            v = float(u_cmd[i])
+            u[i] = min(max(v, lo[i]), hi[i]) if config.saturate else v  # Eq. (75)
+        k1 = min(k + sps, n_steps)
+        status, n_rec, t = K.advance_held(
+            run.P,
+            run.opts,
+            dt,
+            k,
+            k1,
+            X,
+            u,
+            run.ref0,
+            run.ref_sines,
+            run.dist,
+            acc,
+            run.out,
+            run.metrics,
+            n_rec,
+        )
+        if status != int(ExitReason.COMPLETED):
+            break
+        k = k1
+    if status == int(ExitReason.COMPLETED):
+        t = n_steps * dt
+        n_rec = K.record_final(
+            n_steps,
+            dt,
+            X,
+            u,
+            acc,
+            run.ref0,
+            run.ref_sines,
+            int(run.opts[K.O_RECORD]),
+            run.out,
+            run.metrics,
+            n_rec,
+        )
+    else:
+        K.finish_metrics(run.metrics)
+    return make_result(config, int(status), float(t), run.out[:n_rec], run.metrics)
