@@ -361,13 +361,13 @@ def test_unreachable_scheduler_leaves_out_untouched(
     pytest.importorskip("distributed")
     import socket
 
-    from heliafc.experiments import campaign
+    from heliafc.experiments.campaign import executors
 
     with socket.socket() as sock:  # a port that was free a moment ago: nothing listens there
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
     address = f"tcp://127.0.0.1:{port}"
-    monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT_S", 2.0)
+    monkeypatch.setattr(executors, "SCHEDULER_TIMEOUT_S", 2.0)
     out = tmp_path / "c"
     with pytest.raises(CampaignError, match=f"--scheduler {address}: cannot connect"):
         _campaign(scenario, out, executor="dask", scheduler=address)

@@ -8,6 +8,7 @@ locks from numba, Dask or a notebook), ``spawn`` elsewhere.
 from __future__ import annotations
 
 import multiprocessing
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing.context import BaseContext
 
@@ -20,6 +21,11 @@ def mp_context() -> BaseContext:
     return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
 
 
-def process_pool(workers: int) -> ProcessPoolExecutor:
-    """A process pool of ``workers`` processes with :func:`mp_context`."""
-    return ProcessPoolExecutor(max_workers=workers, mp_context=mp_context())
+def process_pool(
+    workers: int, initializer: Callable[[], object] | None = None
+) -> ProcessPoolExecutor:
+    """A process pool of ``workers`` processes with :func:`mp_context`; each worker calls
+    ``initializer()`` (a picklable function) first when one is given."""
+    return ProcessPoolExecutor(
+        max_workers=workers, mp_context=mp_context(), initializer=initializer
+    )
