@@ -53,7 +53,8 @@ def test_paper_prefilters_reject_constant() -> None:
 
 
 def test_printed_eq69_does_not_reject_constant() -> None:
-    """NOTES 8: xi' = -xi - 10 Delta3 leaves -9 Delta3 (or +11 with v~2 = -xi)."""
+    """Eq. (69) as printed, xi' = -xi - 10 Delta3, leaves -9 Delta3 (or +11 with v~2 = -xi)
+    (docs/control.md, "Yaw prefilter, Eq. (69)")."""
     assert gains.PRINTED_EQ69_PREFILTER.dc_rejection == pytest.approx(-9.0)
     flipped = Prefilter(gains.PRINTED_EQ69_PREFILTER.den, -gains.PRINTED_EQ69_PREFILTER.gain)
     assert flipped.dc_rejection == pytest.approx(11.0)

@@ -114,7 +114,8 @@ def test_afc_rejects_constant_force_and_hinf_leaves_dc_error() -> None:
     e_afc, y_afc = _steady("afc_hinf", dist)
     assert np.abs(e_afc).max() < 1e-4 and abs(y_afc) < 1e-4
     e_hinf, _ = _steady("hinf", dist)
-    # DC gain of (32) under v = K1 x: e1 = (k3 / k1) Delta1, Delta1 = F / m (NOTES item 17)
+    # DC gain of (32) under v = K1 x: e1 = (k3 / k1) Delta1, Delta1 = F / m
+    # (docs/control.md, section 6)
     assert e_hinf[0] == pytest.approx(K1[2] / K1[0] * F / H.body.m, rel=1e-4)
     assert np.abs(e_hinf[1:]).max() < 1e-6
 

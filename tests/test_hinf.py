@@ -30,6 +30,23 @@ YAW = yaw_channel()
 CHANNELS = {"position": POS, "yaw": YAW}
 
 
+def _python_control_norm(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> float:
+    """H-infinity norm of (A, B, C) by python-control's own Hamiltonian bisection.
+
+    Independent of heliafc's norm code, and global (it cannot settle on a local
+    peak). python-control 0.10 builds its Hamiltonian for square systems only, so
+    B or C is padded with zero columns or rows, which leaves sigma_max unchanged.
+    """
+    import control
+
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    k = max(m, p)
+    Bp = np.hstack([B, np.zeros((n, k - m))])
+    Cp = np.vstack([C, np.zeros((k - p, n))])
+    sys = control.ss(A, Bp, Cp, np.zeros((k, k)))
+    return float(control.norm(sys, p="inf", tol=1e-9, method="scipy"))
+
+
 @pytest.fixture(scope="module")
 def synthesized() -> dict[str, hinf.SynthesisResult]:
     return {name: synthesize(ch) for name, ch in CHANNELS.items()}
@@ -114,14 +131,15 @@ def test_norm_rejects_unstable() -> None:
         hinf_norm_hamiltonian([[0.1]], [[1.0]], [[1.0]])
 
 
-# ---------------------------------------------------------------- paper gains, NOTES 1
+# ---------------------------------------------------------------- paper gains, Eq. (66)-(67)
 
 
 def _pole_set(p: np.ndarray) -> list[complex]:
     return sorted({complex(round(z.real, 2), round(abs(z.imag), 2)) for z in p}, key=abs)
 
 
-def test_paper_poles_notes_1() -> None:
+def test_paper_poles() -> None:
+    """The poles Eq. (66)-(67) place, to the printed digits."""
     vp = verify(POS, gains.PAPER_K1)
     assert _pole_set(vp.poles) == [complex(-4.26, 1.88), complex(-7.84, 11.45)]
     vy = verify(YAW, gains.PAPER_K2)
@@ -136,16 +154,17 @@ def test_paper_gains_pass_theorem_1(name: str, K: np.ndarray) -> None:
     assert v.stable and v.shifted_hurwitz and v.passes
     assert v.norm_hamiltonian < 1.0
     assert v.norm_relative_difference < 1e-3
-    assert v.norm_control == pytest.approx(v.norm_sweep, rel=1e-3)
     acl_s = closed_loop(ch, K, shifted=True)
     assert hinf_norm_bisection(acl_s, ch.D, ch.C) == pytest.approx(v.norm_hamiltonian, rel=1e-5)
-    # NOTES 1: a P > 0 for inequality (42) exists
+    # independent of heliafc's norm code: python-control's global Hamiltonian bisection
+    assert _python_control_norm(acl_s, ch.D, ch.C) == pytest.approx(v.norm_hamiltonian, rel=1e-5)
+    # a P > 0 for inequality (42) exists
     assert v.certificate is not None
     assert np.min(np.linalg.eigvalsh(v.certificate)) > 0.0
     assert v.certificate_max_eig < 0.0
 
 
-def test_notes_2_lmi55_is_bounded_real_lemma() -> None:
+def test_lmi55_is_the_bounded_real_lemma() -> None:
     """P from (42) gives a feasible point of LMI (55) with X = gamma^2 (2P)^-1, W = K X."""
     gamma = 1.0
     for ch, K in ((POS, gains.PAPER_K1), (YAW, gains.PAPER_K2)):
@@ -166,11 +185,15 @@ def test_synthesized_gain_passes(name: str, synthesized: dict[str, hinf.Synthesi
     ch, res = CHANNELS[name], synthesized[name]
     assert res.solver in ("CLARABEL", "SCS") and res.status == "optimal"
     assert res.K.shape == (ch.nbar, ch.n)
-    assert res.lmi_max_eig < 1e-6
+    # Theorem 1 for K, checked without heliafc's closed-loop, norm or LMI code:
+    # poles of A + B K + (1 + sigma^2)/2 I by numpy, the norm by python-control
+    acl_s = ch.A + ch.B @ res.K + (1.0 + ch.sigma**2) / 2.0 * np.eye(ch.n)
+    assert np.max(np.linalg.eigvals(acl_s).real) < 0.0
+    assert _python_control_norm(acl_s, ch.D, ch.C) <= res.gamma * (1 + 1e-6)
     v = verify(ch, res.K, certificate=True)
-    assert v.passes and v.norm_relative_difference < 1e-3
+    assert v.norm_relative_difference < 1e-3
     assert v.certificate is not None
-    # the synthesized gain differs from the paper's (NOTES 1: one point of a large set)
+    # the synthesized gain differs from the paper's: LMI (55) has a large feasible set
     paper = gains.PAPER_K1 if name == "position" else gains.PAPER_K2
     assert not np.allclose(res.K, paper, rtol=0.05)
     # peak objective: the bound holds for the actual energy-to-peak gain of v
@@ -209,14 +232,18 @@ def test_counter_examples_fail(label: str) -> None:
     assert v.stable, "each counter-example is a stabilizing gain"
     assert not v.passes
     assert v.certificate is None  # no P for (42) either
+    acl_s = ch.A + ch.B @ K + (1.0 + ch.sigma**2) / 2.0 * np.eye(ch.n)  # numpy, Eq. (54)
     if "not Hurwitz" in label:
         assert not v.shifted_hurwitz and math.isinf(v.norm_hamiltonian)
+        assert np.max(np.linalg.eigvals(acl_s).real) >= 0.0
     else:
         assert v.shifted_hurwitz and v.norm_hamiltonian > 1.0
         assert v.norm_relative_difference < 1e-3
+        pc = _python_control_norm(acl_s, ch.D, ch.C)
+        assert pc > 1.0 and pc == pytest.approx(v.norm_hamiltonian, rel=1e-5)
 
 
-# ---------------------------------------------------------------- DC gain, NOTES 17
+# ---------------------------------------------------------------- DC gain (docs/control.md, 6)
 
 
 def test_dc_gain_paper_values() -> None:

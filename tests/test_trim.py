@@ -1,4 +1,5 @@
-"""Hover trim of every model, and the signs of the control derivatives (NOTES item 5)."""
+"""Hover trim of every model, and the signs of the control derivatives
+(docs/model.md, "Lateral flapping sign" and "Hover trim")."""
 
 from __future__ import annotations
 
@@ -23,13 +24,15 @@ def test_hover_trim_exists_with_tiny_residuals(rotor: str) -> None:
     assert tr.T_M == pytest.approx(MG, rel=0.01)
 
 
-def test_design_trim_and_notes_hover_collectives() -> None:
+def test_design_and_bemt_hover_collectives() -> None:
     d = hover_trim(H, "design")
     assert d.force_residual < 1e-9 and d.moment_residual < 1e-9
-    assert d.inputs[2] == pytest.approx(0.030, abs=0.001)  # NOTES item 3: 0.030 rad
-    assert d.inputs[3] == pytest.approx(-0.054, abs=0.002)  # NOTES item 14
+    assert d.inputs[2] == pytest.approx(0.030, abs=0.001)  # (m g - S_TM2) / S_TM1, Eq. (31)
+    # negative tail collective (docs/model.md, "Negative collective")
+    assert d.inputs[3] == pytest.approx(-0.054, abs=0.002)
     b = hover_trim(H, "full", "bemt")
-    assert b.inputs[2] == pytest.approx(0.100, abs=0.003)  # NOTES item 3: ~0.100 rad
+    # the consistent rotor needs about 0.1 rad (docs/model.md, "Rotor thrust, Eq. (7)")
+    assert b.inputs[2] == pytest.approx(0.100, abs=0.003)
 
 
 def _truth_loads(rotor: str, u: np.ndarray) -> np.ndarray:

@@ -13,9 +13,9 @@ component), the change of coordinates (57)
           - \\sum_{i=2}^{n} k_i \\sum_{l=1}^{i-1} d_l\\, \\Xi^{(i-1-l)} ,
 
 which is Eq. (59) with its last terms ``d_{n,j} xi_j`` (not ``xi_j``-dot, as
-printed; NOTES 7, Eq. 68). Each ``xi_j`` is the output of the prefilter (63),
-``xi^(l) + k_{l-1} xi^(l-1) + ... + k_0 xi = k_l Delta_j``, realised in
-controllable canonical form with states ``xi, xi', ..., xi^(l-1)``.
+printed; docs/control.md, "Eq. (59) derived and corrected"). Each ``xi_j`` is the
+output of the prefilter (63), ``xi^(l) + k_{l-1} xi^(l-1) + ... + k_0 xi = k_l Delta_j``,
+realised in controllable canonical form with states ``xi, xi', ..., xi^(l-1)``.
 
 References
 ----------
@@ -224,7 +224,7 @@ def build_afc(channel: Channel, K: npt.ArrayLike, prefilters: Sequence[Prefilter
 
     for l in range(1, n):
         add(n - l, channel.D_block(l))  # Eq. (59): d_l Xi^(n-l)
-    add(0, channel.D_block(n))  # Eq. (59) corrected: d_n Xi (NOTES 7)
+    add(0, channel.D_block(n))  # Eq. (59) corrected: d_n Xi (docs/control.md, section 7)
     for i in range(2, n + 1):
         k_i = Km[:, (i - 1) * nbar : i * nbar]
         for l in range(1, i):
@@ -305,7 +305,9 @@ def paper_afc_position(K: npt.ArrayLike | None = None) -> AfcSystem:
 
 
 def paper_afc_yaw(K: npt.ArrayLike | None = None) -> AfcSystem:
-    """Yaw AFC with the prefilter designed by (63)-(64) (not Eq. 69 as printed; NOTES 8).
+    """Yaw AFC with the prefilter designed by (63)-(64), not Eq. (69) as printed.
+
+    Why: docs/control.md, "Yaw prefilter, Eq. (69)".
 
     References
     ----------

@@ -29,14 +29,15 @@ def estimate_disturbance(
     """Lumped disturbances ``delta`` = [Delta1 (3), Delta2 (3), Delta3] of Eq. (32)-(33).
 
     ``acc`` = measured [p'' (NED), w'] (6). The model prediction is the design
-    model (12), (30) evaluated at the *applied* inputs (NOTES item 16), so an
-    input deficit under saturation is not mistaken for a disturbance.
+    model (12), (30) evaluated at the *applied* inputs, so an input deficit under
+    saturation is not mistaken for a disturbance (docs/model.md, "Disturbance
+    estimate from the applied inputs").
 
     - Delta1 = p'' - g e_z + (T_M^s / m) R e_z: everything in e1'' besides e3
       (Eq. 62 with F_c = [0, 0, -T_M^s], which also carries delta_F, delta_2).
     - dw = w'_meas - I^-1 (M^s - w x I w): Eq. (62), angular part (incl. delta_3).
     - Delta2 = -(T_M / m) R S dw, Eq. (34) with the sign of the derivation (23)
-      (NOTES item 6); S = [[0, 1, 0], [-1, 0, 0], [0, 0, 0]].
+      (docs/model.md, "Sign of Delta2"); S = [[0, 1, 0], [-1, 0, 0], [0, 0, 0]].
     - Delta3 = [0, sin(phi) sec(theta), cos(phi) sec(theta)] dw, Eq. (34).
     """
     m = P[P_M]

@@ -6,8 +6,8 @@
 (63)-(64) with a 10 rad/s cutoff, ``xi' = -10 xi - 10 Delta3``, because Eq. (69)
 as printed (``xi' = -xi - 10 Delta3``, ``v~2 = -xi``) leaves a DC residual of
 ``-9`` (or ``+11`` with its sign of v~2) times a constant Delta3 instead of
-rejecting it (NOTES 8; docs/control.md). ``PRINTED_EQ69_PREFILTER`` keeps the
-printed filter for comparison.
+rejecting it (docs/control.md, "Yaw prefilter, Eq. (69)").
+``PRINTED_EQ69_PREFILTER`` keeps the printed filter for comparison.
 
 Gain files (``.json`` or ``.npz``) hold ``K1`` (shape (3, 12), or the per-axis
 row of 4 numbers, expanded with ``kron(k, I3)``) and/or ``K2`` (2 numbers);

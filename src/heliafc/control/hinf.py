@@ -629,7 +629,8 @@ def dc_gain(channel: Channel, K: npt.ArrayLike) -> FloatArray:
     Computed from the unshifted closed loop ``x' = (A + B K) x + D Delta``
     (Eq. 56 with ``v~ = 0``): ``y_ss = -C (A + B K)^-1 D Delta``. For the paper's
     K1 this is ``k3/k1 = 347.9/4173.8 = 0.0834`` per unit Delta1 and ``-1/k1``
-    per unit Delta2 on each axis; for K2 it is ``-1/k1 = 1/2.53`` (NOTES 17).
+    per unit Delta2 on each axis; for K2 it is ``-1/k1 = 1/2.53`` (docs/control.md,
+    section 6).
 
     Returns
     -------

@@ -154,7 +154,7 @@ def truth_wrench(
 ) -> None:
     """Body force (X, Y, Z) and moment (L, M, N) of the rotors, Eq. (6) and (3).
 
-    Sign convention (docs/model.md, NOTES item 5): a positive a1s tilts the
+    Sign convention (docs/model.md, "Lateral flapping sign"): a positive a1s tilts the
     disc back, a positive b1s tilts it to the left, so Y_M = -T_M sin b1s.
     """
     X, Y, Z, L, M, N = _wrench(P, u[0], u[1], TM, QM, TT, QT)

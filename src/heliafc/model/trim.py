@@ -1,4 +1,15 @@
-"""Hover trim of the truth and design models."""
+"""Hover trim of the truth and design models.
+
+:func:`hover_trim` finds the inputs (and, for the truth model, the roll and pitch)
+that hold the helicopter at rest; :func:`trim_table` formats the trim of every
+model for docs/model.md ("Hover trim"); :func:`rotor_code` maps a rotor model
+name to the plant's code.
+
+References
+----------
+He, Y. Q. and Han, J. D., "Acceleration-Feedback-Enhanced Robust Control of an
+Unmanned Helicopter", JGCD 33(4), 2010, Eq. (3), (6)-(12), (30), (31).
+"""
 
 from __future__ import annotations
 
@@ -26,7 +37,23 @@ _ROTOR_CODES = {"bemt": ROTOR_BEMT, "printed": ROTOR_PRINTED, "linear": ROTOR_LI
 
 
 def rotor_code(rotor: str) -> int:
-    """Kernel code of a rotor model name."""
+    """Plant code of a rotor model name.
+
+    Parameters
+    ----------
+    rotor : {"bemt", "printed", "linear"}
+        Rotor model of the truth plant (docs/model.md, "Rotor thrust, Eq. (7)").
+
+    Returns
+    -------
+    int
+        ``ROTOR_BEMT``, ``ROTOR_PRINTED`` or ``ROTOR_LINEAR`` of :mod:`heliafc.model.plant`.
+
+    Raises
+    ------
+    ValueError
+        For any other name; the message lists the allowed ones.
+    """
     try:
         return _ROTOR_CODES[rotor]
     except KeyError:
@@ -37,8 +64,19 @@ def rotor_code(rotor: str) -> int:
 
 @dataclass(frozen=True)
 class Trim:
-    """Hover trim: inputs (a1s, b1s, theta_M, theta_T) in rad, roll and pitch in rad,
-    rotor loads (N, N m) and the largest force (N) and moment (N m) residuals."""
+    """Hover trim of one model.
+
+    Attributes
+    ----------
+    inputs : tuple of float
+        (a1s, b1s, theta_M, theta_T), rad.
+    phi, theta : float
+        Roll and pitch, rad (0 for the design model, which hovers level).
+    T_M, Q_M, T_T, Q_T : float
+        Main and tail rotor thrust (N) and torque (N m) at the trim.
+    force_residual, moment_residual : float
+        Largest remaining force (N) and moment (N m) imbalance.
+    """
 
     inputs: tuple[float, float, float, float]
     phi: float
@@ -67,11 +105,30 @@ def _hover_residual(P: np.ndarray, rotor: int, z: np.ndarray, psi: float) -> np.
 def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: float = 0.0) -> Trim:
     """Inputs and attitude that hold the helicopter at rest.
 
-    ``plant="design"``: the design model (12), (30) hovers level with
-    T_M^s = m g and L^s = M^s = N^s = 0, inverted by Eq. (31).
-    ``plant="full"``: the truth model (3), (6)-(10) with the chosen rotor
-    model; the six force and moment balances are solved for (a1s, b1s,
-    theta_M, theta_T, phi, theta) by Powell's hybrid method.
+    Parameters
+    ----------
+    h : Helicopter
+        Parameters (Table 1, Sec. V).
+    plant : {"full", "design"}
+        ``"design"``: the design model (12), (30) hovers level with T_M^s = m g
+        and L^s = M^s = N^s = 0, inverted by Eq. (31) (the inputs an ``hinf`` or
+        ``afc_hinf`` run holds before its first control sample). ``"full"``: the truth model
+        (3), (6)-(10) with the chosen rotor model; the six force and moment
+        balances are solved for (a1s, b1s, theta_M, theta_T, phi, theta) by
+        Powell's hybrid method, started from the design model's inputs.
+    rotor : {"bemt", "printed", "linear"}
+        Rotor model of the truth plant (ignored for ``plant="design"``).
+    psi : float
+        Heading, rad.
+
+    Returns
+    -------
+    Trim
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``plant`` or ``rotor``.
     """
     P = pack_params(h)
     mg = P[P_M] * P[P_G]
@@ -92,7 +149,7 @@ def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: flo
     code = rotor_code(rotor)
     z0 = np.concatenate([u, [0.0, 0.0]])
     if code == ROTOR_BEMT:
-        z0[2] = 0.1  # the consistent BEMT needs about 0.1 rad (NOTES item 3)
+        z0[2] = 0.1  # the BEMT hovers near 0.1 rad (docs/model.md, "Hover trim")
     sol = root(lambda z: _hover_residual(P, code, z, psi), z0, method="hybr", tol=1e-14)
     z = sol.x
     r = _hover_residual(P, code, z, psi)
@@ -112,7 +169,8 @@ def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: flo
 
 
 def trim_table(h: Helicopter) -> str:
-    """Markdown table of the hover trim of every model (used by docs/model.md)."""
+    """Markdown table of the hover trim of the design model and of the truth model
+    with each rotor model (the "hover trim" block of docs/model.md)."""
     rows = [
         "| model | a1s rad | b1s rad | theta_M rad | theta_T rad | phi rad | theta rad "
         "| T_M N | Q_M N m | T_T N | residual F N | residual M N m |",
