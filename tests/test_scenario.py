@@ -229,8 +229,10 @@ INVALID = [
         "2e7 steps",
     ),
     (
-        "too-many-recorded-rows",
-        _edit("duration = 100.0", "duration = 20000.0"),
+        "too-many-recorded-rows",  # every step recorded, as asked for explicitly
+        _edit("duration = 100.0", "duration = 20000.0").replace(
+            "dt = 0.001", "dt = 0.001\nrecord_every = 1"
+        ),
         "simulation.record_every",
         "record_every >= 5, or 0",
     ),

@@ -2,7 +2,9 @@
 
 Values live in TOML files; :func:`load_helicopter` reads the shipped ``paper``
 file or a user's own, validates every field and returns frozen dataclasses.
-Every field carries its unit and source in ``dataclasses.field(metadata=...)``.
+Every field carries what it is, its unit and its source in
+``dataclasses.field(metadata=...)``; the file format is the pydantic model
+:data:`HelicopterFile` made from them (``HelicopterFile.model_json_schema()``).
 
 References
 ----------
@@ -12,7 +14,7 @@ Unmanned Helicopter", JGCD 33(4), 2010: Table 1, Sec. V, Eq. (30), Eq. (75).
 
 from __future__ import annotations
 
-import math
+import dataclasses
 import tomllib
 from dataclasses import dataclass, field, fields
 from importlib import resources
@@ -20,10 +22,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationInfo, create_model, field_validator, model_validator
+
+from heliafc.support.validation import Table, ValidationError, describe_error, described, problem
 
 __all__ = [
     "Body",
     "Helicopter",
+    "HelicopterFile",
     "InputLimits",
     "ParameterError",
     "Rotor",
@@ -37,23 +43,31 @@ class ParameterError(ValueError):
     """A helicopter parameter file is invalid; the message names file and field."""
 
 
-def _f(unit: str, source: str, positive: bool = False) -> Any:
-    return field(metadata={"unit": unit, "source": source, "positive": positive})
+def _f(what: str, unit: str, source: str, positive: bool = False, nonnegative: bool = False) -> Any:
+    return field(
+        metadata={
+            "what": what,
+            "unit": unit,
+            "source": source,
+            "positive": positive,
+            "nonnegative": nonnegative,
+        }
+    )
 
 
 @dataclass(frozen=True)
 class Body:
     """Rigid-body and geometry parameters (Table 1)."""
 
-    m: float = _f("kg", "Table 1", positive=True)
-    Ixx: float = _f("kg m^2", "Table 1", positive=True)
-    Iyy: float = _f("kg m^2", "Table 1", positive=True)
-    Izz: float = _f("kg m^2", "Table 1", positive=True)
-    h_M: float = _f("m", "Table 1: main hub above c.g.")
-    y_M: float = _f("m", "Table 1: main hub right of c.g.")
-    l_M: float = _f("m", "Table 1: main hub behind c.g.")
-    h_T: float = _f("m", "Table 1: tail hub above c.g.")
-    l_T: float = _f("m", "Table 1: tail hub behind c.g.")
+    m: float = _f("mass", "kg", "Table 1", positive=True)
+    Ixx: float = _f("roll moment of inertia", "kg m^2", "Table 1", positive=True)
+    Iyy: float = _f("pitch moment of inertia", "kg m^2", "Table 1", positive=True)
+    Izz: float = _f("yaw moment of inertia", "kg m^2", "Table 1", positive=True)
+    h_M: float = _f("main-rotor hub above the c.g.", "m", "Table 1")
+    y_M: float = _f("main-rotor hub right of the c.g.", "m", "Table 1")
+    l_M: float = _f("main-rotor hub behind the c.g.", "m", "Table 1")
+    h_T: float = _f("tail-rotor hub above the c.g.", "m", "Table 1")
+    l_T: float = _f("tail-rotor hub behind the c.g.", "m", "Table 1")
 
     @property
     def inertia(self) -> np.ndarray:
@@ -65,36 +79,42 @@ class Body:
 class Rotor:
     """Blade-element rotor parameters (Table 1), Eq. (7)-(10)."""
 
-    rho: float = _f("kg/m^3", "Table 1", positive=True)
-    Omega: float = _f("rad/s", "Table 1", positive=True)
-    a: float = _f("1/rad", "Table 1: lift-curve slope", positive=True)
-    b: float = _f("-", "Table 1: number of blades", positive=True)
-    c: float = _f("m", "Table 1: chord", positive=True)
-    R1: float = _f("m", "Table 1: outer radius", positive=True)
-    R0: float = _f("m", "Table 1: inner radius")
-    cd: float = _f("-", "chosen: profile drag coefficient (docs/rotor.md)")
-    K_flap: float = _f("N m/rad", "Sec. V: |S_L1| = S_M1 (main rotor only)")
+    rho: float = _f("air density", "kg/m^3", "Table 1", positive=True)
+    Omega: float = _f("rotor speed", "rad/s", "Table 1", positive=True)
+    a: float = _f("blade lift-curve slope", "1/rad", "Table 1", positive=True)
+    b: float = _f("number of blades", "-", "Table 1", positive=True)
+    c: float = _f("blade chord", "m", "Table 1", positive=True)
+    R1: float = _f("outer radius", "m", "Table 1", positive=True)
+    R0: float = _f("inner radius (root cut-out), 0 <= R0 < R1", "m", "Table 1")
+    cd: float = _f("blade profile drag coefficient", "-", "chosen, docs/rotor.md", nonnegative=True)
+    K_flap: float = _f("hub moment stiffness", "N m/rad", "Sec. V: |S_L1| = S_M1 (main rotor only)")
 
 
 @dataclass(frozen=True)
 class SimplifiedAero:
     """Constants of the simplified aerodynamics, Eq. (30), Sec. V."""
 
-    S_L1: float = _f("N m/rad", "Sec. V")
-    S_L2: float = _f("m", "Sec. V")
-    S_M1: float = _f("N m/rad", "Sec. V")
-    S_M2: float = _f("m", "Sec. V")
-    S_M3: float = _f("-", "Sec. V")
-    S_N1: float = _f("-", "Sec. V")
-    S_N2: float = _f("m", "Sec. V")
-    S_TM1: float = _f("N/rad", "Sec. V")
-    S_TM2: float = _f("N", "Sec. V")
-    S_TT1: float = _f("N/rad", "Sec. V")
-    S_TT2: float = _f("N", "Sec. V")
-    S_QM1: float = _f("N m/rad", "Sec. V")
-    S_QM2: float = _f("N m", "Sec. V")
-    S_QT1: float = _f("N m/rad", "Sec. V")
-    S_QT2: float = _f("N m", "Sec. V")
+    S_L1: float = _f("roll moment per b1s, L = S_L1 b1s + S_L2 Q_M", "N m/rad", "Sec. V")
+    S_L2: float = _f("roll moment per main-rotor torque Q_M", "m", "Sec. V")
+    S_M1: float = _f(
+        "pitch moment per a1s, M = S_M1 a1s + S_M2 T_M + S_M3 Q_T", "N m/rad", "Sec. V"
+    )
+    S_M2: float = _f("pitch moment per main-rotor thrust T_M", "m", "Sec. V")
+    S_M3: float = _f("pitch moment per tail-rotor torque Q_T", "-", "Sec. V")
+    S_N1: float = _f("yaw moment per main-rotor torque, N = S_N1 Q_M + S_N2 T_T", "-", "Sec. V")
+    S_N2: float = _f("yaw moment per tail-rotor thrust T_T", "m", "Sec. V")
+    S_TM1: float = _f("main thrust per collective, T_M = S_TM1 theta_M + S_TM2", "N/rad", "Sec. V")
+    S_TM2: float = _f("main thrust at zero collective", "N", "Sec. V")
+    S_TT1: float = _f("tail thrust per collective, T_T = S_TT1 theta_T + S_TT2", "N/rad", "Sec. V")
+    S_TT2: float = _f("tail thrust at zero collective", "N", "Sec. V")
+    S_QM1: float = _f(
+        "main torque per collective, Q_M = S_QM1 theta_M + S_QM2", "N m/rad", "Sec. V"
+    )
+    S_QM2: float = _f("main torque at zero collective", "N m", "Sec. V")
+    S_QT1: float = _f(
+        "tail torque per collective, Q_T = S_QT1 theta_T + S_QT2", "N m/rad", "Sec. V"
+    )
+    S_QT2: float = _f("tail torque at zero collective", "N m", "Sec. V")
 
 
 INPUT_NAMES = ("a1s", "b1s", "theta_M", "theta_T")
@@ -104,10 +124,10 @@ INPUT_NAMES = ("a1s", "b1s", "theta_M", "theta_T")
 class InputLimits:
     """Input limits of Eq. (75), rad, as (lower, upper) pairs."""
 
-    a1s: tuple[float, float] = _f("rad", "Eq. (75)")
-    b1s: tuple[float, float] = _f("rad", "Eq. (75)")
-    theta_M: tuple[float, float] = _f("rad", "Eq. (75)")
-    theta_T: tuple[float, float] = _f("rad", "Eq. (75)")
+    a1s: tuple[float, float] = _f("longitudinal cyclic a1s, [lower, upper]", "rad", "Eq. (75)")
+    b1s: tuple[float, float] = _f("lateral cyclic b1s, [lower, upper]", "rad", "Eq. (75)")
+    theta_M: tuple[float, float] = _f("main collective, [lower, upper]", "rad", "Eq. (75)")
+    theta_T: tuple[float, float] = _f("tail collective, [lower, upper]", "rad", "Eq. (75)")
 
     @property
     def lower(self) -> np.ndarray:
@@ -137,37 +157,25 @@ class Helicopter:
         """Return a copy with scalar fields changed, e.g. ``m=10.0`` or ``S_TM1=1700``.
 
         Names are looked up in body, main rotor (``main_<name>``), tail rotor
-        (``tail_<name>``) and simplified aerodynamics; ``g`` is top level.
+        (``tail_<name>``) and simplified aerodynamics; ``g`` is top level. The
+        copy is validated like a file, except that a blade count may be
+        fractional (a Monte Carlo draw scales it).
         """
-        import dataclasses
-
-        groups: dict[str, dict[str, float]] = {
-            "body": {},
-            "main_rotor": {},
-            "tail_rotor": {},
-            "simplified_aero": {},
-        }
-        top: dict[str, float] = {}
+        data = _as_data(self)
         for key, value in changes.items():
             if key == "g":
-                top["g"] = value
+                data["g"] = value
             elif key in _names(Body):
-                groups["body"][key] = value
+                data["body"][key] = value
             elif key in _names(SimplifiedAero):
-                groups["simplified_aero"][key] = value
+                data["simplified_aero"][key] = value
             elif key.startswith("main_") and key[5:] in _names(Rotor):
-                groups["main_rotor"][key[5:]] = value
+                data["main_rotor"][key[5:]] = value
             elif key.startswith("tail_") and key[5:] in _names(Rotor):
-                groups["tail_rotor"][key[5:]] = value
+                data["tail_rotor"][key[5:]] = value
             else:
                 raise ParameterError(f"unknown helicopter parameter '{key}'")
-        kwargs: dict[str, Any] = dict(top)
-        for g, ch in groups.items():
-            if ch:
-                kwargs[g] = dataclasses.replace(getattr(self, g), **ch)
-        new = dataclasses.replace(self, **kwargs)
-        _validate(new, self.source)
-        return new
+        return _parse(data, self.source, whole_blades=False)
 
 
 def _names(cls: type) -> set[str]:
@@ -185,119 +193,142 @@ def scalar_parameter_names() -> list[str]:
     )
 
 
-def _number(src: str, key: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ParameterError(f"{src}: field '{key}' must be a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise ParameterError(f"{src}: field '{key}' must be finite, got {value!r}")
-    return x
+# ---------------------------------------------------------------------------
+# The file format: pydantic models made from the dataclasses' metadata
 
 
-def _table(src: str, data: dict[str, Any], key: str) -> dict[str, Any]:
-    if key not in data:
-        raise ParameterError(f"{src}: missing table [{key}]")
-    t = data[key]
-    if not isinstance(t, dict):
-        raise ParameterError(f"{src}: '{key}' must be a table")
-    return t
-
-
-def _build(
-    src: str, cls: type, table: dict[str, Any], prefix: str, defaults: dict[str, Any]
+def _table(
+    cls: type,
+    name: str,
+    optional: dict[str, float] | None = None,
+    validators: dict[str, Any] | None = None,
 ) -> Any:
-    allowed = _names(cls)
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise ParameterError(
-            f"{src}: unknown key '{prefix}.{unknown[0]}' (allowed: {', '.join(sorted(allowed))})"
-        )
-    values: dict[str, Any] = {}
+    """A :class:`Table` model with one field per field of the dataclass ``cls``: required,
+    but for the ``optional`` defaults; ``validators`` as for :func:`pydantic.create_model`."""
+    specs: dict[str, Any] = {}
     for f in fields(cls):
-        if f.name in table:
-            raw = table[f.name]
-        elif f.name in defaults:
-            raw = defaults[f.name]
-        else:
-            raise ParameterError(f"{src}: missing field '{prefix}.{f.name}'")
+        meta = f.metadata
+        description = f"{meta['what']} ({meta['source']})"
+        default = (optional or {}).get(f.name, ...)
         if cls is InputLimits:
-            if not isinstance(raw, list | tuple) or len(raw) != 2:
-                raise ParameterError(
-                    f"{src}: field '{prefix}.{f.name}' must be [lower, upper], got {raw!r}"
-                )
-            lo = _number(src, f"{prefix}.{f.name}[0]", raw[0])
-            hi = _number(src, f"{prefix}.{f.name}[1]", raw[1])
-            values[f.name] = (lo, hi)
+            spec = described(default, description, meta["unit"], min_length=2, max_length=2)
+            specs[f.name] = (list[float], spec)
+        elif f.name == "b":  # a whole count, checked by _blades (which names the field)
+            whole: dict[str, Any] = {"minimum": 1, "multipleOf": 1}
+            specs[f.name] = (float, described(default, description, meta["unit"], schema=whole))
         else:
-            values[f.name] = _number(src, f"{prefix}.{f.name}", raw)
-    return cls(**values)
-
-
-def _validate(h: Helicopter, src: str) -> None:
-    for group in ("body", "main_rotor", "tail_rotor"):
-        obj = getattr(h, group)
-        for f in fields(obj):
-            v = getattr(obj, f.name)
-            if not math.isfinite(v):
-                raise ParameterError(f"{src}: field '{group}.{f.name}' must be finite, got {v}")
-            if f.metadata["positive"] and v <= 0.0:
-                raise ParameterError(f"{src}: field '{group}.{f.name}' must be > 0, got {v}")
-    for group in ("main_rotor", "tail_rotor"):
-        r: Rotor = getattr(h, group)
-        if not 0.0 <= r.R0 < r.R1:
-            raise ParameterError(
-                f"{src}: field '{group}.R0' must satisfy 0 <= R0 < R1 = {r.R1}, got {r.R0}"
+            bounds: dict[str, Any] = (
+                {"gt": 0} if meta["positive"] else {"ge": 0} if meta["nonnegative"] else {}
             )
-        if r.cd < 0.0:
-            raise ParameterError(f"{src}: field '{group}.cd' must be >= 0, got {r.cd}")
-    if not (math.isfinite(h.g) and h.g > 0.0):
-        raise ParameterError(f"{src}: field 'g' must be > 0, got {h.g}")
+            specs[f.name] = (float, described(default, description, meta["unit"], **bounds))
+    return create_model(name, __base__=Table, __validators__=validators or {}, **specs)
+
+
+def _blades(value: float, info: ValidationInfo) -> float:
+    whole = (info.context or {}).get("whole_blades", True)
+    if whole and not (value >= 1.0 and value == int(value)):
+        raise problem(f"must be a positive integer, got {value:g}", label="number of blades")
+    if not value > 0.0:
+        raise problem(f"must be > 0, got {value:g}", label="number of blades")
+    return value
+
+
+def _rotor_radii(rotor: Any) -> Any:
+    if not rotor.R0 < rotor.R1:
+        raise problem(f"must satisfy 0 <= R0 < R1 = {rotor.R1}, got {rotor.R0}", "R0")
+    return rotor
+
+
+def _ordered_limits(limits: Any) -> Any:
     for n in INPUT_NAMES:
-        lo, hi = getattr(h.limits, n)
+        lo, hi = getattr(limits, n)
         if not lo < hi:
-            raise ParameterError(f"{src}: field 'limits.{n}' needs lower < upper, got [{lo}, {hi}]")
-    s = h.simplified_aero
+            raise problem(f"needs lower < upper, got [{lo}, {hi}]", n)
+    return limits
+
+
+def _invertible(s: Any) -> Any:
     if s.S_TM1 == 0.0 or s.S_L1 == 0.0 or s.S_M1 == 0.0 or s.S_N2 * s.S_TT1 == 0.0:
-        raise ParameterError(
-            f"{src}: simplified_aero constants make Eq. (31) singular "
-            "(S_L1, S_M1, S_TM1 and S_N2*S_TT1 must be non-zero)"
+        raise problem(
+            "constants make Eq. (31) singular (S_L1, S_M1, S_TM1 and S_N2*S_TT1 must be non-zero)"
         )
+    return s
+
+
+_ROTOR_CHECKS: dict[str, Any] = {
+    "blades": field_validator("b")(_blades),
+    "radii": model_validator(mode="after")(_rotor_radii),
+}
+BodyTable = _table(Body, "Body")
+MainRotorTable = _table(Rotor, "MainRotor", validators=_ROTOR_CHECKS)
+# the tail rotor's K_flap is not used by the plant; a file may leave it out
+TailRotorTable = _table(Rotor, "TailRotor", {"K_flap": 0.0}, _ROTOR_CHECKS)
+SimplifiedAeroTable = _table(
+    SimplifiedAero,
+    "SimplifiedAero",
+    validators={"invertible": model_validator(mode="after")(_invertible)},
+)
+LimitsTable = _table(
+    InputLimits, "Limits", validators={"ordered": model_validator(mode="after")(_ordered_limits)}
+)
+
+#: The helicopter file format (a TOML file, see ``data/paper.toml``).
+HelicopterFile: Any = create_model(
+    "Helicopter",
+    __base__=Table,
+    __doc__="A helicopter parameter file: Table 1, the S constants of Sec. V, the limits (75).",
+    name=(str | None, described(None, "display name; default: the file name", "-")),
+    g=(float, described(9.81, "gravitational acceleration", "m/s^2", gt=0)),
+    body=(BodyTable, described(..., "rigid body and hub positions (Table 1)", "-")),
+    main_rotor=(MainRotorTable, described(..., "main rotor (Table 1)", "-")),
+    tail_rotor=(TailRotorTable, described(..., "tail rotor (Table 1)", "-")),
+    simplified_aero=(
+        SimplifiedAeroTable,
+        described(..., "constants of the design aerodynamics, Eq. (30)", "-"),
+    ),
+    limits=(LimitsTable, described(..., "input limits, Eq. (75)", "-")),
+)
+
+
+def _as_data(h: Helicopter) -> dict[str, Any]:
+    """``h`` as the TOML-shaped dict of its file."""
+    return {
+        "name": h.name,
+        "g": h.g,
+        "body": dataclasses.asdict(h.body),
+        "main_rotor": dataclasses.asdict(h.main_rotor),
+        "tail_rotor": dataclasses.asdict(h.tail_rotor),
+        "simplified_aero": dataclasses.asdict(h.simplified_aero),
+        "limits": {n: list(getattr(h.limits, n)) for n in INPUT_NAMES},
+    }
+
+
+def _parse(data: dict[str, Any], src: str, *, whole_blades: bool) -> Helicopter:
+    try:
+        f = HelicopterFile.model_validate(data, context={"whole_blades": whole_blades})
+    except ValidationError as exc:
+        raise ParameterError(f"{src}: {describe_error(exc, HelicopterFile)}") from None
+    return Helicopter(
+        name=Path(src).stem if f.name is None else f.name,
+        g=f.g,
+        body=Body(**f.body.model_dump()),
+        main_rotor=Rotor(**f.main_rotor.model_dump()),
+        tail_rotor=Rotor(**f.tail_rotor.model_dump()),
+        simplified_aero=SimplifiedAero(**f.simplified_aero.model_dump()),
+        limits=InputLimits(**{n: tuple(getattr(f.limits, n)) for n in INPUT_NAMES}),
+        source=src,
+    )
 
 
 def parse_helicopter(data: dict[str, Any], src: str) -> Helicopter:
-    """Build and validate a :class:`Helicopter` from parsed TOML ``data``."""
-    allowed_top = {"name", "g", "body", "main_rotor", "tail_rotor", "simplified_aero", "limits"}
-    unknown = sorted(set(data) - allowed_top)
-    if unknown:
-        raise ParameterError(
-            f"{src}: unknown key '{unknown[0]}' (allowed: {', '.join(sorted(allowed_top))})"
-        )
-    name = data.get("name", Path(src).stem)
-    if not isinstance(name, str):
-        raise ParameterError(f"{src}: field 'name' must be a string")
-    h = Helicopter(
-        name=name,
-        g=_number(src, "g", data.get("g", 9.81)),
-        body=_build(src, Body, _table(src, data, "body"), "body", {}),
-        main_rotor=_build(src, Rotor, _table(src, data, "main_rotor"), "main_rotor", {}),
-        tail_rotor=_build(
-            src, Rotor, _table(src, data, "tail_rotor"), "tail_rotor", {"K_flap": 0.0}
-        ),
-        simplified_aero=_build(
-            src, SimplifiedAero, _table(src, data, "simplified_aero"), "simplified_aero", {}
-        ),
-        limits=_build(src, InputLimits, _table(src, data, "limits"), "limits", {}),
-        source=src,
-    )
-    for group in ("main_rotor", "tail_rotor"):
-        blades = getattr(h, group).b
-        if not (blades >= 1.0 and blades == math.floor(blades)):
-            raise ParameterError(
-                f"{src}: field '{group}.b' (number of blades) must be a positive integer, "
-                f"got {blades:g}"
-            )
-    _validate(h, src)
-    return h
+    """Build and validate a :class:`Helicopter` from parsed TOML ``data``.
+
+    Raises
+    ------
+    ParameterError
+        One line, ``"<src>: field 'body.m': must be a number > 0, got -9.5"``.
+    """
+    return _parse(data, src, whole_blades=True)
 
 
 def read_toml(
