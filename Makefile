@@ -32,6 +32,6 @@ clean:
 	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache
 
 record: reproduce
-	$(PY) -m heliafc.experiments.record results docs/reproduction.md
-	$(PY) -m heliafc.experiments.hypotheses docs/reproduction.md
-	$(PY) -m heliafc.experiments.studies docs/studies.md
+	$(PY) -m heliafc.experiments.paper.record results docs/reproduction.md
+	$(PY) -m heliafc.experiments.paper.hypotheses docs/reproduction.md
+	$(PY) -m heliafc.experiments.paper.studies docs/studies.md

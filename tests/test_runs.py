@@ -1,16 +1,22 @@
-"""Runs of scenarios: files written, summary keys and types, determinism."""
+"""Runs of scenarios: files written, summary keys and types, determinism; the slow
+regression test of the whole reproduction against docs/reproduction.md."""
 
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
-from heliafc.experiments.runs import METRIC_KEYS, run_scenario
+from heliafc.cli.main import main
+from heliafc.experiments.runs import COLUMNS, METRIC_KEYS, RUN_FILES, run_scenario
 from heliafc.experiments.scenario import load_scenario
 from heliafc.params import INPUT_NAMES
+
+DOC = Path(__file__).parents[1] / "docs" / "reproduction.md"
 
 SHORT = 2.0  # s of simulated time
 
@@ -74,6 +80,21 @@ def test_timeseries_contents(exp2_run: tuple[Path, dict]) -> None:
             assert z[f"{c}_inputs"].shape == (n, 4)
             assert z[f"{c}_reference"].shape == (n, 4)
             assert z[f"{c}_accel_measured"].shape == (n, 6)
+        for name, columns in COLUMNS.items():
+            assert list(z[f"{name}_columns"]) == [c for c, _ in columns]
+            assert list(z[f"{name}_units"]) == [u for _, u in columns]
+            assert len(columns) == (z[f"hinf_{name}"].shape + (1,))[1]
+
+
+def test_timeseries_columns_are_the_simulators_names() -> None:
+    """The column names of timeseries.npz, in order, are those of
+    :meth:`heliafc.sim.Result.to_dict_of_arrays` (the simulator's own names)."""
+    from heliafc.params import load_helicopter
+    from heliafc.sim import simulate
+
+    cfg = _short("exp1").replace(duration=0.01).sim_config("hinf")
+    names = list(simulate(load_helicopter("paper"), cfg).to_dict_of_arrays())
+    assert [c for cols in COLUMNS.values() for c, _ in cols] == names
 
 
 def test_manifest(exp2_run: tuple[Path, dict]) -> None:
@@ -119,18 +140,112 @@ def test_saturated_run_respects_limits(tmp_path: Path) -> None:
         assert entry["inputs_max"][n] <= hi + 1e-12
 
 
-@pytest.mark.slow
-def test_full_length_paper_experiment_matches_recorded(tmp_path: Path) -> None:
-    """Full 100 s exp3 and exp5 (Tables 3-4, bemt rotor, seed 0): E equal to the values
-    recorded in docs/reproduction.md to 1e-6 relative (the runs are deterministic, so this is
-    far tighter than the 5 % the issue asks for)."""
-    from heliafc.experiments.record import recorded_values
+def test_nothing_recorded_writes_no_figures_and_says_so(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    run_scenario(_short("exp1"), out, progress=False)  # a run with figures first
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        summary = run_scenario(_short("exp1", record_every=0), out, progress=False)
+    skipped = {"timeseries.npz", "response.png", "inputs.png"}
+    assert set(summary["not_written"]) == skipped
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "summary.json"]
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["files"] == ["summary.json", "manifest.json"] and set(m["not_written"]) == skipped
+    assert isinstance(summary["controllers"]["afc_hinf"]["E_position_m"], float)
 
-    recorded = recorded_values(Path(__file__).parents[1] / "docs" / "reproduction.md")
-    for exp in ("exp3", "exp5"):
-        summary = run_scenario(load_scenario(exp), tmp_path / exp, progress=False)
-        for ctrl in ("hinf", "afc_hinf"):
-            ref = recorded[f"bemt/{exp}/{ctrl}"]
-            got = summary["controllers"][ctrl]
-            assert got["E_position_m"] == pytest.approx(ref["E_position_m"], rel=1e-6)
-            assert got["E_yaw_rad"] == pytest.approx(ref["E_yaw_rad"], rel=1e-6)
+
+def test_run_refuses_a_non_empty_out_unless_overwrite(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "run"
+    args = ["run", "exp1", "--out", str(out), "--duration", "0.5", "--no-progress"]
+    assert main(args) == 0
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    assert set(before) == set(RUN_FILES)
+    capsys.readouterr()
+
+    def no_simulation(*a: Any, **k: Any) -> None:
+        raise AssertionError("simulated before refusing")
+
+    monkeypatch.setattr("heliafc.experiments.runs.simulate_controller", no_simulation)
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not empty" in err[0] and "--overwrite" in err[0]
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
+    monkeypatch.undo()
+    assert main([*args, "--overwrite"]) == 0
+    assert set(p.name for p in out.iterdir()) == set(RUN_FILES)
+
+
+# ---------------------------------------------------------------------------
+# The whole reproduction against docs/reproduction.md (slow: about 30 s on 2 workers)
+
+
+@pytest.fixture(scope="module")
+def reproduction(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """One full ``heliafc reproduce`` (42 runs of 100 s), shared by the slow tests."""
+    from heliafc.experiments.paper.report import reproduce
+
+    out = tmp_path_factory.mktemp("reproduce")
+    result = reproduce(out, workers=2, progress=False)
+    result["out"] = out
+    return result
+
+
+def test_paper_jobs_record_every_step() -> None:
+    """The steady and tilt statistics are taken over recorded rows: the reproduction's jobs
+    record every step whatever the shipped scenarios' recording default."""
+    from heliafc.experiments.paper.experiments import job_scenario, jobs_for
+
+    assert {job_scenario(j).record_every for j in jobs_for(["linear"])} == {1}
+
+
+@pytest.mark.slow
+def test_every_recorded_index_matches(reproduction: dict[str, Any]) -> None:
+    """All 84 recorded E values (42 runs x position, yaw) to 1e-6 relative (the runs are
+    deterministic, so a change of model, controller or integrator shows here)."""
+    from heliafc.experiments.paper.record import recorded_values
+
+    recorded = recorded_values(DOC)
+    assert sum(len(v) for v in recorded.values()) == 84
+    got = {f"{r['rotor']}/{r['scenario']}/{r['controller']}": r for r in reproduction["rows"]}
+    assert set(got) == set(recorded)
+    off = [
+        f"{label} {key}: recorded {ref[key]!r}, now {got[label][key]!r}"
+        for label, ref in sorted(recorded.items())
+        for key in ("E_position_m", "E_yaw_rad")
+        if got[label][key] != pytest.approx(ref[key], rel=1e-6)
+    ]
+    assert not off, "\n".join(off)
+
+
+@pytest.mark.slow
+def test_recorded_section_is_current(reproduction: dict[str, Any]) -> None:
+    """The generated section of docs/reproduction.md (tables, steady errors, claims with
+    their rules) is what this run renders, apart from its stamp line."""
+    from heliafc.experiments.paper.record import BLOCK, render
+    from heliafc.support.text import read_block
+
+    tables = json.loads((reproduction["out"] / "tables.json").read_text())
+    recorded = read_block(DOC, BLOCK)
+    assert recorded is not None
+    fresh = render(tables).splitlines()[1:]
+    assert recorded.splitlines()[1:] == fresh, "run `make record`"
+
+
+@pytest.mark.slow
+def test_report_links_each_failed_claim(reproduction: dict[str, Any]) -> None:
+    """Each "not reproduced" verdict of report.md links to its section of
+    docs/reproduction.md (the anchors exist: tests/test_claims.py), rule beside it."""
+    import re
+
+    out = reproduction["out"]
+    report = (out / "report.md").read_text()
+    links = re.findall(r"\*\*not reproduced\*\* \(\[why\]\(([^)#]+)#([^)]+)\)\)", report)
+    failed = [c for c in reproduction["claims"] if c["verdict"] == "not reproduced"]
+    assert failed and len(links) == len(failed)
+    assert {a for _, a in links} == {c["anchor"] for c in failed}
+    for path, _ in links:
+        assert (out / path).resolve() == DOC.resolve()
+    for c in failed:
+        assert c["rule"].replace("|", "\\|") in report

@@ -1,34 +1,31 @@
 """Run a scenario: every listed controller, then summary, time series, figures, manifest.
 
-Files written into the output directory (all atomically, temp file + rename,
-and only after the scenario and helicopter have been validated and every run
-has finished, so an invalid scenario writes nothing):
+The files of a run directory are described one by one, every array with its
+columns and units, in docs/outputs.md. All are written atomically (temporary
+file, then rename) and only after the scenario and helicopter have been
+validated and every run has finished, so an invalid scenario writes nothing:
 
 ``summary.json``
-    ``{"scenario": ..., "controllers": {name: {"status", ["reason", "time"],
-    E_position_m, E_yaw_rad, final_position_error_m, final_yaw_error_rad,
-    max_abs_roll_rad, max_abs_pitch_rad, inputs_min, inputs_max}}}``.
-    Non-finite numbers are written as ``null``.
+    Status and metrics of each controller (:func:`summary_entry`).
 ``timeseries.npz``
-    Compressed; per controller ``<name>_t``, ``<name>_state``, ``<name>_euler``,
-    ``<name>_inputs``, ``<name>_reference``, ``<name>_accel_measured`` (shapes
-    as in :class:`heliafc.sim.Result`), plus ``controllers``.
+    The recorded arrays of each controller, ``<controller>_<array>``, with
+    their column names ``<array>_columns`` and units ``<array>_units``
+    (:data:`COLUMNS`).
 ``response.png``, ``inputs.png``
     See :mod:`heliafc.experiments.plots`.
 ``manifest.json``
     The scenario as parsed, seed, package version, git revision, files.
+
+A run that records no rows (``record_every = 0``) writes no time series and
+no figures; ``summary.json`` and ``manifest.json`` say so (``not_written``).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import json
 import math
-import os
 import platform
-import subprocess
-import tempfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -37,17 +34,21 @@ import numpy as np
 
 from heliafc.experiments.scenario import Scenario
 from heliafc.params import INPUT_NAMES, Helicopter
+from heliafc.support.files import atomic_write, clean_json, write_json
+from heliafc.support.progress import progress_bar
+from heliafc.support.provenance import git_revision, package_version
 
 __all__ = [
+    "COLUMNS",
     "METRIC_KEYS",
+    "RUN_FILES",
     "Trace",
-    "git_revision",
     "manifest",
-    "package_version",
     "run_scenario",
     "simulate_controller",
     "summary_entry",
-    "write_json",
+    "write_run_files",
+    "write_timeseries",
 ]
 
 #: The scalar metric keys of ``summary.json`` (besides ``inputs_min`` / ``inputs_max``).
@@ -59,7 +60,30 @@ METRIC_KEYS = (
     "max_abs_roll_rad",
     "max_abs_pitch_rad",
 )
-_ARRAYS = ("t", "state", "euler", "inputs", "reference", "accel_measured")
+
+#: (column name, unit) of every recorded array, in column order. Positions and
+#: velocities are NED, the quaternion rotates body to NED, rates are body axes.
+COLUMNS: dict[str, tuple[tuple[str, str], ...]] = {
+    "t": (("t", "s"),),
+    "state": (
+        *((n, "m") for n in ("x", "y", "z")),
+        *((n, "m/s") for n in ("vx", "vy", "vz")),
+        *((n, "1") for n in ("q0", "q1", "q2", "q3")),
+        *((n, "rad/s") for n in ("p", "q", "r")),
+    ),
+    "euler": tuple((n, "rad") for n in ("phi", "theta", "psi")),
+    "inputs": tuple((n, "rad") for n in INPUT_NAMES),
+    "reference": (("x_d", "m"), ("y_d", "m"), ("z_d", "m"), ("psi_d", "rad")),
+    "accel_measured": (
+        *((n, "m/s^2") for n in ("ax", "ay", "az")),
+        *((n, "rad/s^2") for n in ("alpha_x", "alpha_y", "alpha_z")),
+    ),
+}
+_ARRAYS = tuple(COLUMNS)
+
+#: Every file a run directory can hold (what ``--overwrite`` replaces).
+RUN_FILES = ("summary.json", "timeseries.npz", "response.png", "inputs.png", "manifest.json")
+_NO_ROWS = "no time series recorded (record_every = 0)"
 
 
 @dataclass
@@ -94,6 +118,15 @@ class Trace:
             **{name: np.asarray(getattr(result, name), dtype=float) for name in _ARRAYS},
         )
 
+    def thinned(self, points: int = 20000) -> Trace:
+        """This trace with every k-th row, k the least stride leaving at most ``points`` rows
+        (itself when it has no more)."""
+        stride = max(1, math.ceil(len(self.t) / points))
+        if stride == 1:
+            return self
+        rows = {name: getattr(self, name)[::stride].copy() for name in _ARRAYS}
+        return Trace(self.controller, self.status, self.reason, self.t_end, self.metrics, **rows)
+
 
 def simulate_controller(
     scenario: Scenario, controller: str, helicopter: Helicopter | None = None
@@ -104,24 +137,6 @@ def simulate_controller(
     heli = helicopter if helicopter is not None else scenario.load_helicopter()
     result = simulate(heli, scenario.sim_config(controller))
     return Trace.from_result(controller, result)
-
-
-def _clean(x: Any) -> Any:
-    """JSON-safe copy: numpy scalars to Python, non-finite floats to None."""
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return [_clean(v) for v in x.tolist()]
-    if isinstance(x, bool | np.bool_):
-        return bool(x)
-    if isinstance(x, int | np.integer):
-        return int(x)
-    if isinstance(x, float | np.floating):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    return x
 
 
 def summary_entry(trace: Trace) -> dict[str, Any]:
@@ -135,83 +150,19 @@ def summary_entry(trace: Trace) -> dict[str, Any]:
     for key in ("inputs_min", "inputs_max"):
         values = trace.metrics.get(key, {}) or {}
         entry[key] = {n: values.get(n, math.nan) for n in INPUT_NAMES}
-    return _clean(entry)
+    return cast(dict[str, Any], clean_json(entry))
 
 
-# ---------------------------------------------------------------------------
-# Files
-
-
-def _atomic(path: Path, write: Any, binary: bool = False) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb" if binary else "w") as fh:
-            write(fh)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def write_json(path: str | Path, data: Any) -> None:
-    """Write JSON atomically (indented, non-finite numbers as null)."""
-    text = json.dumps(_clean(data), indent=2, allow_nan=False) + "\n"
-    _atomic(Path(path), lambda fh: fh.write(text))
-
-
-def write_text(path: str | Path, text: str) -> None:
-    """Write a text file atomically."""
-    _atomic(Path(path), lambda fh: fh.write(text))
-
-
-def write_timeseries(path: str | Path, traces: Iterable[Trace]) -> None:
-    """Write the compressed ``timeseries.npz`` of some traces."""
-    arrays: dict[str, np.ndarray] = {}
-    names = []
+def write_timeseries(path: str | Path, traces: Sequence[Trace]) -> None:
+    """Write the compressed ``timeseries.npz`` of some traces, with column names and units."""
+    arrays: dict[str, np.ndarray] = {"controllers": np.array([tr.controller for tr in traces])}
+    for name, columns in COLUMNS.items():
+        arrays[f"{name}_columns"] = np.array([c for c, _ in columns])
+        arrays[f"{name}_units"] = np.array([u for _, u in columns])
     for tr in traces:
-        names.append(tr.controller)
-        for key in _ARRAYS:
-            arrays[f"{tr.controller}_{key}"] = getattr(tr, key)
-    arrays["controllers"] = np.array(names)
-    _atomic(Path(path), lambda fh: cast(Any, np.savez_compressed)(fh, **arrays), binary=True)
-
-
-def package_version() -> str:
-    """Installed version of heliafc (``"unknown"`` when not installed)."""
-    try:
-        from importlib.metadata import version
-
-        return version("heliafc")
-    except Exception:
-        return "unknown"
-
-
-def git_revision() -> str | None:
-    """``git rev-parse HEAD`` of the source tree, with ``-dirty`` if modified; else None."""
-    here = Path(__file__).resolve().parent
-    try:
-        rev = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=here,
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no", "."],
-            cwd=here.parent,
-            capture_output=True,
-            text=True,
-            timeout=10,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-    if not rev:
-        return None
-    return rev + ("-dirty" if dirty else "")
+        for name in _ARRAYS:
+            arrays[f"{tr.controller}_{name}"] = getattr(tr, name)
+    atomic_write(path, lambda fh: cast(Any, np.savez_compressed)(fh, **arrays), binary=True)
 
 
 def manifest(scenario: Scenario, files: Sequence[str], extra: dict[str, Any] | None = None) -> dict:
@@ -238,13 +189,18 @@ def write_run_files(
     traces: Sequence[Trace],
     out_dir: str | Path,
     helicopter: Helicopter,
-    timeseries: bool = True,
 ) -> dict[str, Any]:
-    """Write summary, time series, figures and manifest of finished runs; return the summary."""
+    """Write summary, time series, figures and manifest of finished runs; return the summary.
+
+    Files of :data:`RUN_FILES` already in ``out_dir`` that this run does not
+    write are removed, so the directory never mixes two runs.
+    """
     from heliafc.experiments.plots import inputs_figure, response_figure
 
     out = Path(out_dir)
-    summary = {
+    recorded = any(len(tr.t) for tr in traces)
+    not_written = {} if recorded else {n: _NO_ROWS for n in RUN_FILES[1:4]}
+    summary: dict[str, Any] = {
         "scenario": scenario.name,
         "source": scenario.source,
         "seed": scenario.seed,
@@ -254,22 +210,27 @@ def write_run_files(
         "saturate": scenario.saturate,
         "controllers": {tr.controller: summary_entry(tr) for tr in traces},
     }
-    files = ["summary.json"]
+    if not_written:
+        summary["not_written"] = not_written
+    summary = cast(dict[str, Any], clean_json(summary))
     write_json(out / "summary.json", summary)
-    if timeseries:
+    if recorded:
         write_timeseries(out / "timeseries.npz", traces)
-        files.append("timeseries.npz")
-    title = f"{scenario.name} ({scenario.rotor} rotor)"
-    response_figure(traces, out / "response.png", title=title)
-    inputs_figure(
-        traces,
-        out / "inputs.png",
-        limits=helicopter.limits if scenario.saturate else None,
-        title=title + (", limits (75) dashed" if scenario.saturate else ""),
-    )
-    files += ["response.png", "inputs.png", "manifest.json"]
-    write_json(out / "manifest.json", manifest(scenario, files))
-    return _clean(summary)
+        shown = [tr.thinned() for tr in traces]
+        title = f"{scenario.name} ({scenario.rotor} rotor)"
+        response_figure(shown, out / "response.png", title=title)
+        inputs_figure(
+            shown,
+            out / "inputs.png",
+            limits=helicopter.limits if scenario.saturate else None,
+            title=title,
+        )
+    files = [n for n in RUN_FILES if n not in not_written]
+    extra = {"not_written": not_written} if not_written else None
+    write_json(out / "manifest.json", manifest(scenario, files, extra))
+    for name in not_written:
+        (out / name).unlink(missing_ok=True)
+    return summary
 
 
 def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True) -> dict[str, Any]:
@@ -280,31 +241,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
     """
     heli = scenario.load_helicopter()
     traces: list[Trace] = []
-    if progress:
-        from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-        with Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            TextColumn("{task.completed}/{task.total}"),
-            TimeElapsedColumn(),
-            console=Console(stderr=True),
-            transient=False,
-        ) as bar:
-            task = bar.add_task(f"{scenario.name}", total=len(scenario.controllers))
-            for ctrl in scenario.controllers:
-                bar.update(task, description=f"{scenario.name}: {ctrl}")
-                traces.append(simulate_controller(scenario, ctrl, heli))
-                bar.advance(task)
-            bar.update(task, description=f"{scenario.name}: done")
-    else:
+    with progress_bar(scenario.name, len(scenario.controllers), progress) as advance:
         for ctrl in scenario.controllers:
             traces.append(simulate_controller(scenario, ctrl, heli))
+            advance(ctrl)
     return write_run_files(scenario, traces, out_dir, heli)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

@@ -2,7 +2,7 @@
 
 Regenerate the tables of docs/studies.md with::
 
-    python -m heliafc.experiments.studies docs/studies.md
+    python -m heliafc.experiments.paper.studies docs/studies.md
 
 1. *Disturbance frequency*: a 10 N sine force on every axis (Eq. 71 shape) at
    frequencies from 0.05 to 20 rad/s. AFC cancels what its prefilters (63) pass:
@@ -23,24 +23,20 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from heliafc.experiments.record import replace_block
 from heliafc.experiments.scenario import load_scenario
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.params import load_helicopter
 from heliafc.sim import SimConfig, simulate
+from heliafc.support.text import stamp_line, update_block
 
-__all__ = ["bandwidth_table", "frequency_table"]
+__all__ = ["COMMAND", "bandwidth_table", "frequency_table", "update"]
 
 FREQUENCIES = (0.05, 0.2, 1.0, 3.0, 10.0, 20.0)  # rad/s
 CUTOFFS = (1.0, 2.5, 5.0, 10.0, 20.0)  # rad/s, position prefilter; Delta2 and yaw at 2x
 NOISE = (0.0, 0.0231, 0.231, 2.31)  # variance per sample
 
-_BEGIN = {
-    "frequency": "<!-- BEGIN GENERATED study: frequency -->",
-    "bandwidth": "<!-- BEGIN GENERATED study: bandwidth -->",
-}
-_END = {"frequency": "<!-- END GENERATED study: frequency -->",
-        "bandwidth": "<!-- END GENERATED study: bandwidth -->"}  # fmt: skip
+#: The command that writes the blocks ``study: frequency`` and ``study: bandwidth``.
+COMMAND = "python -m heliafc.experiments.paper.studies docs/studies.md"
 
 
 def _base(controller: str, omega: float = 0.2) -> SimConfig:
@@ -67,9 +63,10 @@ def _E(cfg: SimConfig) -> tuple[float, float]:
 def frequency_table() -> str:
     """E of both controllers against the frequency of a 10 N sine force."""
     rows = [
-        "| omega rad/s | H-inf E pos m | AFC E pos m | ratio H-inf/AFC | AFC residual by (64), |1 - 125/(jw+5)^3| |",
+        "| omega rad/s | H-inf E pos m | AFC E pos m | ratio H-inf/AFC "
+        "| AFC residual by (64), \\|1 - 125/(jw+5)^3\\| |",
         "|---|---|---|---|---|",
-    ]  # fmt: skip
+    ]
     none = {c: _E(dataclasses.replace(_base(c), disturbances=())) for c in ("hinf", "afc_hinf")}
     rows.append(
         f"| no force | {none['hinf'][0]:.4f} | {none['afc_hinf'][0]:.4f} | "
@@ -107,11 +104,10 @@ def bandwidth_table() -> str:
 
 
 def update(doc: Path) -> None:
-    """Rewrite both study tables in ``doc``."""
-    text = doc.read_text()
-    text = replace_block(text, _BEGIN["frequency"], _END["frequency"], frequency_table())
-    text = replace_block(text, _BEGIN["bandwidth"], _END["bandwidth"], bandwidth_table())
-    doc.write_text(text)
+    """Rewrite both study blocks of ``doc`` (stamp line, then the table)."""
+    stamp = stamp_line(COMMAND)
+    update_block(doc, "study: frequency", f"{stamp}\n\n{frequency_table()}")
+    update_block(doc, "study: bandwidth", f"{stamp}\n\n{bandwidth_table()}")
 
 
 if __name__ == "__main__":
