@@ -85,6 +85,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     out = Path(args.out)
     _check_out(out)
+    if not args.overwrite and out.is_dir() and any(out.iterdir()):
+        raise UsageError(f"--out {out}: directory is not empty; pass --overwrite to replace it")
     summary = run_scenario(scenario, out, progress=not args.no_progress)
     _print_summary(summary, out)
     return EXIT_OK
@@ -117,6 +119,8 @@ def _print_summary(summary: dict[str, Any], out: Path) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from heliafc.experiments.runs import RUN_FILES
+
     table = Table(
         title=f"{summary['scenario']} ({summary['rotor']} rotor, {summary['duration']:g} s)"
     )
@@ -148,19 +152,22 @@ def _print_summary(summary: dict[str, Any], out: Path) -> None:
     console = Console()
     console.width = max(console.width, 110)
     console.print(table)
-    console.print(
-        f"wrote {out}/summary.json, timeseries.npz, response.png, inputs.png, manifest.json"
-    )
+    skipped = summary.get("not_written", {})
+    written = [n for n in RUN_FILES if n not in skipped]
+    console.print(f"wrote {out}/" + ", ".join(written))
+    for reason in dict.fromkeys(skipped.values()):
+        names = ", ".join(n for n, r in skipped.items() if r == reason)
+        console.print(f"not written: {names} ({reason})")
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from heliafc.experiments.paper import reproduce
+    from heliafc.experiments.paper.report import reproduce
 
     out = Path(args.out)
     _check_out(out)
     rotors = ["bemt", "printed", "linear"] if args.rotor == "all" else [args.rotor]
     if args.duration is not None:  # report a bad --duration against the option
-        from heliafc.experiments.paper import job_scenario, jobs_for
+        from heliafc.experiments.paper.experiments import job_scenario, jobs_for
 
         for job in jobs_for(rotors):
             _override(job_scenario(job), {"duration": ("--duration", args.duration)})
@@ -258,7 +265,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         description="Unmanned-helicopter simulation and acceleration-feedback-enhanced "
         "H-infinity control (He & Han, JGCD 2010).",
     )
-    from heliafc.experiments.runs import package_version
+    from heliafc.support.provenance import package_version
 
     parser.add_argument("--version", action="version", version=f"heliafc {package_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -276,6 +283,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_positive_float, help="override the duration, s")
     p.add_argument("--seed", type=_seed, help="override the noise seed")
     p.add_argument("--rotor", choices=rotors, help="override the rotor model")
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace the run files in a non-empty --out"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(handler=_cmd_run)
 
