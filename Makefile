@@ -35,3 +35,4 @@ record: reproduce
 	$(PY) -m heliafc.experiments.paper.record results docs/reproduction.md
 	$(PY) -m heliafc.experiments.paper.hypotheses docs/reproduction.md
 	$(PY) -m heliafc.experiments.paper.studies docs/studies.md
+	$(PY) -m heliafc.experiments.reference_tables docs

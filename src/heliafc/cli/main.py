@@ -317,7 +317,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         help="synthesize and verify the H-infinity gains (LMI of Theorem 1)",
         description="Verify the paper's gains (66)-(67) against Theorem 1, solve the LMI (55) "
         "for the position and yaw loops, check the result independently (Hamiltonian "
-        "bisection, frequency sweep, a P for inequality 42) and print a report.",
+        "level-set iteration, frequency sweep, a P for inequality 42) and print a report.",
     )
     p.add_argument("--gamma", type=_positive_float, default=1.0, help="L2 gain bound (default 1)")
     p.add_argument(
