@@ -100,3 +100,56 @@ def test_read_toml_messages(tmp_path: Path) -> None:
     latin.write_bytes('name = "caf\u00e9"'.encode("latin-1"))
     with pytest.raises(ParameterError, match="not a UTF-8 text file"):
         load_helicopter(latin)
+
+
+def test_messages_in_full(tmp_path: Path) -> None:
+    import tomllib
+
+    from heliafc.params import parse_helicopter
+
+    data = tomllib.loads(PAPER)
+    del data["body"]
+    with pytest.raises(ParameterError) as exc:
+        parse_helicopter(data, "h.toml")
+    assert str(exc.value) == "h.toml: field 'body': is required (a table)"
+    with pytest.raises(ParameterError) as exc:
+        load_helicopter("paper").replace(m=-2.0)
+    assert str(exc.value) == "paper.toml: field 'body.m': must be a number > 0, got -2.0"
+    path = _write(tmp_path, PAPER.replace("cd = 0.01 ", "cd = -0.01 ", 1))
+    with pytest.raises(ParameterError) as exc:
+        load_helicopter(path)
+    assert str(exc.value) == f"{path}: field 'main_rotor.cd': must be a number >= 0, got -0.01"
+
+
+def test_tail_rotor_k_flap_may_be_left_out_main_rotor_not(tmp_path: Path) -> None:
+    assert "K_flap" not in PAPER.split("[tail_rotor]")[1]
+    assert load_helicopter("paper").tail_rotor.K_flap == 0.0
+    with pytest.raises(ParameterError, match="field 'main_rotor.K_flap': is required"):
+        load_helicopter(_write(tmp_path, PAPER.replace("K_flap = 65.0398", "", 1)))
+
+
+def test_a_varied_blade_count_may_be_fractional_a_file_may_not() -> None:
+    h = load_helicopter("paper")
+    assert h.replace(main_b=2.2).main_rotor.b == 2.2  # a Monte Carlo draw scales it
+    with pytest.raises(ParameterError, match=r"'main_rotor\.b' \(number of blades\): must be > 0"):
+        h.replace(main_b=0.0)
+
+
+def test_json_schema_has_a_description_and_unit_on_every_field() -> None:
+    import json
+
+    from heliafc.params import HelicopterFile
+
+    schema = HelicopterFile.model_json_schema()
+    json.dumps(schema, allow_nan=False)
+    tables = schema["$defs"]
+    assert set(tables) == {"Body", "MainRotor", "TailRotor", "SimplifiedAero", "Limits"}
+    for where in [schema, *tables.values()]:
+        assert where["additionalProperties"] is False
+        for name, prop in where["properties"].items():
+            assert prop.get("description") and prop.get("unit"), name
+    mass = tables["Body"]["properties"]["m"]
+    assert (mass["description"], mass["unit"], mass["type"]) == ("mass (Table 1)", "kg", "number")
+    assert mass["exclusiveMinimum"] == 0
+    assert "K_flap" in tables["MainRotor"]["required"]
+    assert "K_flap" not in tables["TailRotor"]["required"]

@@ -609,3 +609,186 @@ def test_gust_disturbances_in_scenarios(tmp_path: Path, capsys) -> None:
         err = capsys.readouterr().err.strip()
         assert f".{field}'" in err and len(err.splitlines()) == 1, err
         assert not out.exists()
+
+
+def _properties(schema: dict, node: dict, where: str):
+    """Every (path, property schema) of a JSON Schema, through $defs."""
+    if "$ref" in node:
+        node = schema["$defs"][node["$ref"].rsplit("/", 1)[-1]]
+    for name, prop in node.get("properties", {}).items():
+        yield f"{where}{name}", prop
+        for sub in (prop, prop.get("items", {})):
+            if "$ref" in sub:
+                yield from _properties(schema, sub, f"{where}{name}.")
+
+
+def test_json_schema_has_a_description_and_unit_on_every_field() -> None:
+    import json
+
+    from heliafc.experiments.scenario import ScenarioFile
+
+    schema = ScenarioFile.model_json_schema()
+    json.dumps(schema, allow_nan=False)  # a plain JSON document (no inf defaults)
+    found = dict(_properties(schema, schema, ""))
+    assert {"duration", "simulation.dt", "controllers.design", "disturbances.tau"} <= set(found)
+    for path, prop in found.items():
+        assert prop.get("description") and prop.get("unit"), path
+        assert prop.get("type") != "null" and "null" not in json.dumps(prop), path
+    assert schema["additionalProperties"] is False
+    assert found["simulation.dt"]["default"] == 0.001
+    assert found["simulation.control_rate"]["anyOf"][1] == {"const": "continuous"}
+
+
+def test_allowed_names_are_read_when_a_file_is_validated(monkeypatch) -> None:
+    """A controller added to the list after import is accepted, listed in the schema and in
+    the message; the disturbance kinds likewise come from their module."""
+    import heliafc.model.disturbance as disturbance
+    import heliafc.sim.config as config
+    from heliafc.experiments.scenario import ScenarioFile
+
+    data = {"controllers": {"names": ["hinf", "lqr"]}}
+    with pytest.raises(ScenarioError, match="'controllers.names\\[1\\]'.*got 'lqr'"):
+        parse_scenario(data, "c.toml")
+    monkeypatch.setattr(config, "CONTROLLERS", (*config.CONTROLLERS, "lqr"))
+    assert parse_scenario(data, "c.toml").controllers == ("hinf", "lqr")
+    items = ScenarioFile.model_json_schema()["$defs"]["Controllers"]["properties"]["names"]
+    assert "lqr" in items["items"]["enum"]
+    with pytest.raises(ScenarioError, match='"hinf" \\| "afc_hinf" \\| "lqr", got \'mpc\''):
+        parse_scenario({"controllers": {"names": ["mpc"]}}, "c.toml")
+    monkeypatch.setattr(disturbance, "KINDS", ("force_step",))
+    sine = {"type": "force_sine", "amplitude": [1.0, 1.0, 1.0], "omega": 1.0}
+    with pytest.raises(ScenarioError, match="disturbances\\[0\\].type'"):
+        parse_scenario({"disturbances": [sine]}, "d.toml")
+
+
+def test_wiring_scenario_defaults_are_the_simconfig_defaults() -> None:
+    """Wiring only: an empty scenario's run is SimConfig() but for the recording rate."""
+    from heliafc.sim.config import SimConfig
+
+    s = parse_scenario({}, "empty.toml")
+    expected = dataclasses.replace(SimConfig(), controller="hinf", record_every=10)
+    assert s.sim_config("hinf") == expected
+    assert s.controllers == ("hinf", "afc_hinf") and s.helicopter == "paper"
+
+
+@pytest.mark.parametrize(
+    ("simulation", "every"),
+    [
+        ({}, 10),  # 1 ms steps: every 10th, 100 Hz
+        ({"dt": 0.002, "control_rate": 500.0}, 5),
+        ({"dt": 0.0001, "control_rate": 1000.0}, 100),
+        ({"dt": 0.02, "control_rate": 50.0}, 1),  # steps longer than 10 ms: every step
+        ({"record_every": 1}, 1),  # full rate on request
+        ({"record_every": 0}, 0),  # none: metrics only
+    ],
+)
+def test_recording_defaults_to_100_hz(simulation: dict, every: int) -> None:
+    s = parse_scenario({"duration": 2.0, "simulation": simulation}, "r.toml")
+    assert s.record_every == every and s.sim_config("hinf").record_every == every
+    assert parse_scenario(s.to_dict(), s.source) == s
+
+
+def test_design_model_field(tmp_path: Path, capsys) -> None:
+    from heliafc.params import load_helicopter
+
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text(_paper_text().replace("m = 9.5 ", "m = 10.5 ", 1))
+    (tmp_path / "same.toml").write_text('[model]\nhelicopter = "heavy.toml"\n')
+    same = load_scenario(tmp_path / "same.toml")
+    assert same.design == "simulated" and same.load_design() is None
+    assert same.load_helicopter().body.m == 10.5
+    assert same.to_dict()["controllers"]["design"] == "simulated"
+
+    path = tmp_path / "nominal.toml"
+    path.write_text('[model]\nhelicopter = "heavy.toml"\n[controllers]\ndesign = "paper"\n')
+    nominal = load_scenario(path)
+    assert nominal.load_design() == load_helicopter("paper")
+    assert nominal.load_helicopter().body.m == 10.5
+    assert nominal.to_dict()["controllers"]["design"] == "paper"
+    assert nominal.replace(seed=1).design == "paper"
+
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    (sub / "s.toml").write_text('[controllers]\ndesign = "../heavy.toml"\n')
+    by_path = load_scenario(sub / "s.toml")
+    assert by_path.design == str(heavy.resolve())
+    design = by_path.load_design()
+    assert design is not None and design.body.m == 10.5
+    assert by_path.load_helicopter() == load_helicopter("paper")
+
+    (sub / "bad.toml").write_text('[controllers]\ndesign = "../missing.toml"\n')
+    out = tmp_path / "out"
+    assert main(["run", str(sub / "bad.toml"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "field 'controllers.design'" in err, err
+    assert "cannot read" in err and not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        (
+            {"simulation": {"step": 1}},
+            "x.toml: field 'simulation.step': unknown key "
+            "(allowed in [simulation]: control_rate, dt, record_every)",
+        ),
+        (
+            {"initial": {"position": [1.0, 2.0]}},
+            "x.toml: field 'initial.position': must be an array of 3 numbers within +-1000 m, "
+            "got 2 elements",
+        ),
+        (
+            {"seed": 1.5},
+            "x.toml: field 'seed': must be an integer >= 0 and < 2^63, got 1.5",
+        ),
+        (
+            {"disturbances": [{"type": "force_step"}]},
+            "x.toml: field 'disturbances[0].amplitude': is required (an array of 3 numbers)",
+        ),
+        (
+            {"simulation": {"control_rate": "fast"}},
+            "x.toml: field 'simulation.control_rate': must be a number > 0 or \"continuous\", "
+            "got 'fast'",
+        ),
+        (
+            {"controllers": {"names": ["hinf", "hinf"]}},
+            "x.toml: field 'controllers.names': must not repeat a controller, got ['hinf', 'hinf']",
+        ),
+        (
+            {"controllers": {"afc_cutoffs": [1.0, 0.0, 1.0]}},
+            "x.toml: field 'controllers.afc_cutoffs[1]': must be a number > 0, got 0.0",
+        ),
+        (
+            {"name": " "},
+            "x.toml: field 'name': must be a non-empty string, got ' '",
+        ),
+    ],
+)
+def test_messages_in_full(data: dict, message: str) -> None:
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(data, "x.toml")
+    assert str(info.value) == message
+
+
+def test_an_unknown_key_is_reported_before_what_it_leaves_missing() -> None:
+    typo = {"type": "force_step", "ampltude": [1.0, 1.0, 1.0]}
+    with pytest.raises(ScenarioError, match="'disturbances\\[0\\].ampltude': unknown key"):
+        parse_scenario({"disturbances": [typo]}, "t.toml")
+
+
+def test_run_sizes_are_asked_of_the_simulation(monkeypatch) -> None:
+    """The scenario refuses what simulate.steps() refuses, naming the field to change."""
+    import importlib
+
+    simulate = importlib.import_module("heliafc.sim.simulate")
+    real = simulate.steps
+
+    def no_recording(config):  # a simulation that could record no rows at all
+        if config.record_every > 0:
+            raise ValueError("too many rows")
+        return real(config)
+
+    monkeypatch.setattr(simulate, "steps", no_recording)
+    with pytest.raises(ScenarioError, match="field 'simulation.record_every'"):
+        parse_scenario({"duration": 1.0}, "s.toml")
+    assert parse_scenario({"simulation": {"record_every": 0}}, "s.toml").record_every == 0

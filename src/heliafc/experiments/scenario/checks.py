@@ -12,10 +12,15 @@ reported against the field to change, with the value that would pass.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 
 from heliafc.experiments.scenario.core import Scenario, ScenarioError
 from heliafc.experiments.scenario.defaults import SIM
-from heliafc.sim.simulate import MAX_RECORDED_ROWS, MAX_STEPS, steps
+from heliafc.sim.config import SimConfig
+from heliafc.sim.simulate import MAX_RECORDED_ROWS, MAX_STEPS
+
+# the module itself (``heliafc.sim.simulate`` as an attribute is the function simulate)
+_simulation = importlib.import_module("heliafc.sim.simulate")
 
 __all__ = ["check_run"]
 
@@ -25,6 +30,12 @@ _RATE_RTOL = 1e-9
 
 def _fail(s: Scenario, key: str, message: str) -> ScenarioError:
     return ScenarioError(f"{s.source}: field '{key}': {message}")
+
+
+def steps(config: SimConfig) -> tuple[int, int]:
+    """:func:`heliafc.sim.simulate.steps`, looked up when called."""
+    result: tuple[int, int] = _simulation.steps(config)
+    return result
 
 
 def _count(n: int) -> str:

@@ -302,13 +302,19 @@ class ScenarioFile(Table):
     seed: int = described(
         SIM.seed, "seed of the accelerometer noise and of the gusts", "-", ge=0, lt=_INT_END
     )
-    simulation: Simulation = described(Simulation(), "time step, sample rate, recording", "-")
-    model: Model = described(Model(), "plant, rotor model and helicopter", "-")
-    initial: Initial = described(Initial(), "initial position and heading", "-")
-    reference: Reference = described(Reference(), "set-point and moving reference", "-")
-    sensors: Sensors = described(Sensors(), "accelerometer noise", "-")
-    actuators: Actuators = described(Actuators(), "input limits", "-")
-    controllers: Controllers = described(Controllers(), "controllers, gains, design model", "-")
+    simulation: Simulation = described(
+        None, "time step, sample rate, recording", "-", default_factory=Simulation
+    )
+    model: Model = described(None, "plant, rotor model and helicopter", "-", default_factory=Model)
+    initial: Initial = described(None, "initial position and heading", "-", default_factory=Initial)
+    reference: Reference = described(
+        None, "set-point and moving reference", "-", default_factory=Reference
+    )
+    sensors: Sensors = described(None, "accelerometer noise", "-", default_factory=Sensors)
+    actuators: Actuators = described(None, "input limits", "-", default_factory=Actuators)
+    controllers: Controllers = described(
+        None, "controllers, gains, design model", "-", default_factory=Controllers
+    )
     disturbances: list[Disturbance] = described([], "external disturbances; they add up", "-")
 
     @model_validator(mode="after")
