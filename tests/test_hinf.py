@@ -189,8 +189,10 @@ def test_synthesized_gain_passes(name: str, synthesized: dict[str, hinf.Synthesi
     # poles of A + B K + (1 + sigma^2)/2 I by numpy, the norm by python-control
     acl_s = ch.A + ch.B @ res.K + (1.0 + ch.sigma**2) / 2.0 * np.eye(ch.n)
     assert np.max(np.linalg.eigvals(acl_s).real) < 0.0
-    assert _python_control_norm(acl_s, ch.D, ch.C) <= res.gamma * (1 + 1e-6)
+    pc = _python_control_norm(acl_s, ch.D, ch.C)
+    assert pc <= res.gamma * (1 + 1e-6)
     v = verify(ch, res.K, certificate=True)
+    assert pc == pytest.approx(v.norm_hamiltonian, rel=1e-5)
     assert v.norm_relative_difference < 1e-3
     assert v.certificate is not None
     # the synthesized gain differs from the paper's: LMI (55) has a large feasible set
