@@ -22,6 +22,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
+# The suite includes one quick smoke run of `heliafc bench --quick` (tests/test_bench.py).
 test: $(STAMP) lint typecheck
 	$(PY) -m pytest -q
 
@@ -36,3 +37,8 @@ record: reproduce
 	$(PY) -m heliafc.experiments.paper.hypotheses docs/reproduction.md
 	$(PY) -m heliafc.experiments.paper.studies docs/studies.md
 	$(PY) -m heliafc.experiments.reference_tables docs
+
+# The slow benchmark (every stage, several minutes): rewrites the blocks of docs/benchmarks.md.
+.PHONY: bench-record
+bench-record: $(STAMP)
+	$(VENV)/bin/heliafc bench --record docs/benchmarks.md --out results/bench.json --no-progress

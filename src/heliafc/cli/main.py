@@ -231,10 +231,9 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    # Provided by heliafc.experiments.bench (another module's owner).
     from heliafc.experiments.bench import main_bench
 
-    return int(main_bench(args) or 0)
+    return main_bench(args)
 
 
 def _external_arguments(parser: argparse.ArgumentParser, module: str, hook: str) -> None:
@@ -346,8 +345,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         help="benchmark the closed loop against python-control and solve_ivp",
         description="Speed benchmarks (heliafc.experiments.bench).",
     )
-    if command == "bench":
-        _external_arguments(p, "heliafc.experiments.bench", "add_bench_arguments")
+    if command == "bench":  # imported only when needed: the bench pulls in scipy and control
+        from heliafc.experiments.bench import add_arguments
+
+        add_arguments(p)
     p.set_defaults(handler=_cmd_bench)
     return parser
 
