@@ -792,3 +792,29 @@ def test_run_sizes_are_asked_of_the_simulation(monkeypatch) -> None:
     with pytest.raises(ScenarioError, match="field 'simulation.record_every'"):
         parse_scenario({"duration": 1.0}, "s.toml")
     assert parse_scenario({"simulation": {"record_every": 0}}, "s.toml").record_every == 0
+
+
+def test_docs_reference_every_field_of_the_schema() -> None:
+    from heliafc.experiments.scenario import ScenarioFile
+
+    doc = (Path(__file__).parents[1] / "docs/scenarios.md").read_text()
+    schema = ScenarioFile.model_json_schema()
+    for path, _ in _properties(schema, schema, ""):
+        leaf = path.rsplit(".", 1)[-1]
+        named = (f"`{leaf}`", f"`{path}`", f"[{path}]")  # a key, or a table's heading
+        assert any(n in doc for n in named), path
+
+
+def test_docs_example_is_a_valid_scenario_also_with_its_options() -> None:
+    doc = (Path(__file__).parents[1] / "docs/scenarios.md").read_text()
+    example = doc.split("```toml\n", 1)[1].split("```", 1)[0]
+    assert load_scenario_text(example).name == "exp3-sine-force"
+    options = example.replace("\n# ", "\n")  # the commented-out optional fields
+    s = load_scenario_text(options)
+    assert (s.record_every, s.design, s.accel_noise_rate) == (1, "paper", 20.0)
+
+
+def load_scenario_text(text: str) -> Scenario:
+    from heliafc.params import read_toml
+
+    return parse_scenario(read_toml(text, "doc.toml"), "doc.toml")
