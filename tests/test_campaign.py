@@ -1,29 +1,30 @@
-"""Monte Carlo campaigns: seeding, determinism, resume, faults, Dask, command line.
+"""Monte Carlo campaigns: seeding, determinism, resume, extension, faults, Dask, command line.
 
-Most tests use a cheap fake run function (a picklable callable class) instead
-of the real closed loop; one end-to-end test runs the real simulation on a
-short scenario when :func:`heliafc.sim.simulate` is available.
+Most tests use a cheap fake run function (tests/campaign_fakes.py, picklable)
+instead of the real closed loop; one end-to-end test runs the real simulation
+on a short scenario. Signals: test_campaign_signals.py; figures and the
+recorded numbers: test_campaign_outputs.py.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import enum
 import json
-import os
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
+from campaign_fakes import FakeSim
 from heliafc.experiments.campaign import (
     CampaignError,
     VarySpec,
     add_montecarlo_arguments,
     draw_parameters,
+    executors,
+    inert_parameters,
     load_records,
     main_montecarlo,
     parse_vary,
@@ -34,71 +35,6 @@ from heliafc.experiments.scenario import load_scenario
 from heliafc.params import load_helicopter
 
 RUNS = 12
-NOMINAL_MASS = load_helicopter("paper").body.m
-
-
-class Status(enum.Enum):
-    OK = "ok"
-    DIVERGED = "diverged"
-
-
-@dataclass
-class FakeResult:
-    status: Status
-    reason: str
-    t_end: float
-    metrics: dict[str, Any]
-    t: np.ndarray | None = None
-    position: np.ndarray | None = None
-
-
-@dataclass
-class FakeSim:
-    """Deterministic stand-in for ``simulate``: metrics from the seed and the mass.
-
-    ``diverge``: run seeds that diverge; ``crash``: run seeds whose worker dies;
-    ``crash_once``: run seeds whose worker dies the first time only (flag files
-    in ``flag_dir``); ``interrupt``: run seeds that raise KeyboardInterrupt.
-    """
-
-    diverge: frozenset[int] = frozenset()
-    crash: frozenset[int] = frozenset()
-    crash_once: frozenset[int] = frozenset()
-    interrupt: frozenset[int] = frozenset()
-    flag_dir: str = ""
-    calls: list[int] = field(default_factory=list)
-
-    def __call__(self, helicopter: Any, config: Any) -> FakeResult:
-        s = config.seed
-        if s in self.crash:
-            os._exit(3)
-        if s in self.crash_once:
-            flag = Path(self.flag_dir) / f"crashed_{s}"
-            if not flag.exists():
-                flag.touch()
-                os._exit(4)
-        if s in self.interrupt:
-            raise KeyboardInterrupt
-        rng = np.random.default_rng(s)
-        scale = 2.0 if config.controller == "hinf" else 1.0
-        e_pos = scale * float(rng.random()) * helicopter.body.m / NOMINAL_MASS
-        t = np.linspace(0.0, config.duration, 11)
-        pos = np.outer(np.exp(-t / 10.0), config.initial_position)
-        status = Status.DIVERGED if s in self.diverge else Status.OK
-        return FakeResult(
-            status=status,
-            reason="attitude beyond 90 deg" if status is Status.DIVERGED else "",
-            t_end=config.duration / 2 if status is Status.DIVERGED else config.duration,
-            metrics={
-                "E_position_m": e_pos,
-                "E_yaw_rad": float(rng.random()) * 0.1,
-                "mass_seen": helicopter.body.m,
-                "Ixx_seen": helicopter.body.Ixx,
-                "inputs_min": {"a1s": -0.1, "theta_M": float(rng.random())},
-            },
-            t=t if config.record_every else None,
-            position=pos if config.record_every else None,
-        )
 
 
 @pytest.fixture(scope="module")
@@ -116,7 +52,7 @@ def _campaign(scenario: Any, out: Path, **kw: Any) -> Any:
     kw.setdefault("progress", False)
     kw.setdefault("vary", ["mass=10%", "Ixx=20%"])
     kw.setdefault("seed", 7)
-    return run_campaign(scenario, RUNS, out, **kw)
+    return run_campaign(scenario, kw.pop("runs", RUNS), out, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -280,6 +216,73 @@ def test_resume_refuses_a_different_campaign(scenario: Any, tmp_path: Path) -> N
         _campaign(scenario, tmp_path / "full", executor="serial")
 
 
+# --- extension --------------------------------------------------------------
+
+
+def _run_files(out: Path) -> dict[str, tuple[bytes, int]]:
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in (out / "runs").iterdir()}
+
+
+def test_extending_a_finished_campaign_gives_the_fresh_campaign(
+    reference: Path, scenario: Any, tmp_path: Path
+) -> None:
+    """8 runs extended to 12 with the same seed and ranges: the table, the summary and every
+    run file are those of a fresh 12-run campaign, and the 8 kept runs are not rewritten."""
+    out = tmp_path / "camp"
+    first = _campaign(scenario, out, runs=8, workers=2)
+    rows8 = _csv(first.files["csv"])
+    kept = _run_files(out)
+    fresh = _run_files(reference)
+    assert sorted(kept) == [f"run_{i:06d}.json" for i in range(8)]
+    for name, (data, _) in kept.items():  # a run does not depend on the number of runs
+        assert data == fresh[name][0], name
+    cs = _campaign(scenario, out, workers=2, resume=True)
+    assert cs.new_runs == RUNS - 8 and cs.runs == RUNS
+    assert (out / "runs.csv").read_bytes() == (reference / "runs.csv").read_bytes()
+    assert (out / "summary.json").read_bytes() == (reference / "summary.json").read_bytes()
+    assert _csv(out / "runs.csv")[:8] == rows8
+    after = _run_files(out)
+    assert {name: after[name] for name in kept} == kept  # same bytes, never rewritten
+    assert {name: data for name, (data, _) in after.items()} == {
+        name: data for name, (data, _) in fresh.items()
+    }
+    manifest = json.loads((out / "campaign.json").read_text())
+    assert manifest["runs"] == RUNS and manifest["trace_runs"] == RUNS
+    assert [(e["from_runs"], e["to_runs"]) for e in manifest["extended"]] == [(8, RUNS)]
+
+
+def test_extension_keeps_the_traced_runs_of_the_campaign(scenario: Any, tmp_path: Path) -> None:
+    kw: dict[str, Any] = {"executor": "serial", "trace_runs": 5}
+    _campaign(scenario, tmp_path / "fresh", **kw)
+    _campaign(scenario, tmp_path / "ext", runs=8, **kw)
+    _campaign(scenario, tmp_path / "ext", resume=True, **kw)
+    assert (tmp_path / "ext" / "runs.csv").read_bytes() == (
+        tmp_path / "fresh" / "runs.csv"
+    ).read_bytes()
+    env = np.load(tmp_path / "ext" / "envelope.npz")
+    assert int(env["hinf.n"]) == 5
+    with pytest.raises(CampaignError, match=r"different campaign \(trace_runs: 5 there, 6 here\)"):
+        _campaign(scenario, tmp_path / "ext", runs=20, resume=True, executor="serial", trace_runs=6)
+
+
+def test_shrinking_a_campaign_is_refused_with_one_line(
+    scenario: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "c"
+    _campaign(scenario, out, executor="serial")
+    before = _run_files(out)
+    with pytest.raises(CampaignError, match="cannot shrink; use --runs 12 or more") as info:
+        _campaign(scenario, out, runs=8, executor="serial", resume=True)
+    assert "\n" not in str(info.value)
+    args = _args(runs=8, out=out, vary=["mass=10%", "Ixx=20%"], seed=7, resume=True)
+    args.executor, args.no_progress = "serial", True
+    assert main_montecarlo(args, run_fn=FakeSim()) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("heliafc montecarlo: error: --runs 8: ") and err.count("\n") == 1
+    assert _run_files(out) == before
+    assert json.loads((out / "campaign.json").read_text())["runs"] == RUNS
+
+
 # --- faults -----------------------------------------------------------------
 
 
@@ -338,7 +341,8 @@ def test_exception_in_a_run_is_recorded_as_failed(scenario: Any, tmp_path: Path)
 def test_dask_local_cluster_gives_the_same_table(
     reference: Path, scenario: Any, tmp_path: Path
 ) -> None:
-    distributed = pytest.importorskip("distributed")
+    import distributed  # a dev dependency: missing it is a failure, not a skip
+
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     ) as cluster:
@@ -358,10 +362,7 @@ def test_unreachable_scheduler_leaves_out_untouched(
     monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    pytest.importorskip("distributed")
     import socket
-
-    from heliafc.experiments.campaign import executors
 
     with socket.socket() as sock:  # a port that was free a moment ago: nothing listens there
         sock.bind(("127.0.0.1", 0))
@@ -427,6 +428,9 @@ def test_cli_runs_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     args.resume = True
     assert main_montecarlo(args, run_fn=FakeSim()) == 0
     assert "4 runs (0 new)" in capsys.readouterr().out
+    args.runs = 6  # extend
+    assert main_montecarlo(args, run_fn=FakeSim()) == 0
+    assert "6 runs (2 new)" in capsys.readouterr().out
 
 
 def test_cli_interrupt_exits_130_and_keeps_runs(
@@ -443,9 +447,6 @@ def test_cli_interrupt_exits_130_and_keeps_runs(
 
 
 def test_end_to_end_real_simulation(scenario: Any, tmp_path: Path) -> None:
-    sim = pytest.importorskip("heliafc.sim")
-    if not hasattr(sim, "simulate"):
-        pytest.skip("heliafc.sim.simulate not available yet")
     short = scenario.replace(duration=2.0)
     kw: dict[str, Any] = {"vary": ["mass=10%"], "seed": 1, "progress": False, "trace_runs": 2}
     a = run_campaign(short, 4, tmp_path / "a", workers=2, **kw)
@@ -460,9 +461,6 @@ def test_end_to_end_real_simulation(scenario: Any, tmp_path: Path) -> None:
 def test_varying_an_unused_S_constant_warns(tmp_path: Path, capsys: Any) -> None:
     """exp1 simulates the `bemt` rotor, which uses no S constant: a draw of S_TM1 changes
     nothing in the plant (the controller keeps the nominal), so the command says so."""
-    from heliafc.experiments.campaign import inert_parameters, parse_vary
-    from heliafc.experiments.scenario import load_scenario
-
     args = _args(runs=2, out=tmp_path / "c", vary=["S_TM1=5%", "mass=5%"], no_progress=True)
     assert main_montecarlo(args, run_fn=FakeSim()) == 0
     err = capsys.readouterr().err

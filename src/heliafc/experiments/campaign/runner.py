@@ -29,7 +29,7 @@ from heliafc.experiments.campaign.worker import Plan, RunFn
 from heliafc.params import Helicopter, load_helicopter
 from heliafc.support.progress import progress_bar
 
-__all__ = ["CampaignSummary", "as_scenario", "inert_parameters", "run_campaign"]
+__all__ = ["CampaignSummary", "as_scenario", "default_workers", "inert_parameters", "run_campaign"]
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,8 @@ def _helicopter_of(scenario: Any) -> Helicopter:
     return load_helicopter(getattr(scenario, "helicopter", "paper"))
 
 
-def _default_workers() -> int:
+def default_workers() -> int:
+    """The worker processes a campaign uses by default: the usable cores."""
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
@@ -258,7 +259,7 @@ def run_campaign(
         prepare_dir(out, manifest, resume, int(trace_runs))
         done = set(load_records(out, runs))
         todo = [i for i in range(runs) if i not in done]
-        n_workers = workers or _default_workers()
+        n_workers = workers or default_workers()
         size = chunk_size or max(1, min(8, math.ceil(len(todo) / (4 * n_workers))))
         if todo:
             bar = progress_bar(scen.name, runs, progress, completed=len(done), remaining=True)
