@@ -249,3 +249,21 @@ def test_report_links_each_failed_claim(reproduction: dict[str, Any]) -> None:
         assert (out / path).resolve() == DOC.resolve()
     for c in failed:
         assert c["rule"].replace("|", "\\|") in report
+
+
+def test_run_uses_and_records_the_design_model(tmp_path: Path) -> None:
+    """A heavier simulated helicopter with the controller designed on the nominal one
+    (``[controllers] design = "paper"``) is a model error: H-inf's error grows."""
+    from importlib import resources
+
+    paper = resources.files("heliafc") / "data" / "paper.toml"
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text(paper.read_text().replace("m = 9.5 ", "m = 11.5 ", 1))
+    s = load_scenario("exp1").replace(
+        duration=10.0, rotor="linear", helicopter=str(heavy), controllers=("hinf",), record_every=0
+    )
+    told = run_scenario(s, tmp_path / "told", progress=False)
+    untold = run_scenario(s.replace(design="paper"), tmp_path / "untold", progress=False)
+    assert (told["design"], untold["design"]) == ("simulated", "paper")
+    e_told = told["controllers"]["hinf"]["E_position_m"]
+    assert untold["controllers"]["hinf"]["E_position_m"] > 1.5 * e_told

@@ -131,11 +131,16 @@ class Trace:
 def simulate_controller(
     scenario: Scenario, controller: str, helicopter: Helicopter | None = None
 ) -> Trace:
-    """Simulate one controller on a scenario and return its :class:`Trace`."""
+    """Simulate one controller on a scenario and return its :class:`Trace`.
+
+    ``helicopter``: the simulated helicopter when already loaded (else the
+    scenario's). The controller is designed on the scenario's
+    ``[controllers] design`` model (:meth:`Scenario.load_design`).
+    """
     from heliafc.sim import simulate
 
     heli = helicopter if helicopter is not None else scenario.load_helicopter()
-    result = simulate(heli, scenario.sim_config(controller))
+    result = simulate(heli, scenario.sim_config(controller), design=scenario.load_design())
     return Trace.from_result(controller, result)
 
 
@@ -208,6 +213,7 @@ def write_run_files(
         "rotor": scenario.rotor,
         "plant": scenario.plant,
         "saturate": scenario.saturate,
+        "design": scenario.design,
         "controllers": {tr.controller: summary_entry(tr) for tr in traces},
     }
     if not_written:
