@@ -38,6 +38,11 @@ record: reproduce
 	$(PY) -m heliafc.experiments.paper.studies docs/studies.md
 	$(PY) -m heliafc.experiments.reference_tables docs
 
+# The 1000-run and gust campaigns (minutes): rewrites the blocks of docs/montecarlo.md.
+.PHONY: montecarlo-record
+montecarlo-record: $(STAMP)
+	$(PY) -m heliafc.experiments.campaign.record docs/montecarlo.md
+
 # The slow benchmark (every stage, several minutes): rewrites the blocks of docs/benchmarks.md.
 .PHONY: bench-record
 bench-record: $(STAMP)

@@ -224,10 +224,9 @@ def _cmd_synth(args: argparse.Namespace) -> int:
 
 
 def _cmd_montecarlo(args: argparse.Namespace) -> int:
-    # Provided by heliafc.experiments.campaign (another module's owner).
-    from heliafc.experiments.campaign import main_montecarlo
+    from heliafc.experiments.campaign.cli import main_montecarlo
 
-    return int(main_montecarlo(args) or 0)
+    return main_montecarlo(args)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -334,10 +333,13 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "montecarlo",
         help="Monte Carlo campaign over parameters, seeds and disturbances",
-        description="Monte Carlo campaign (heliafc.experiments.campaign).",
+        description="Monte Carlo campaign (docs/montecarlo.md): seeded runs in parallel, "
+        "resumable and extendable.",
     )
     if command == "montecarlo":
-        _external_arguments(p, "heliafc.experiments.campaign", "add_montecarlo_arguments")
+        from heliafc.experiments.campaign.cli import add_montecarlo_arguments
+
+        add_montecarlo_arguments(p)
     p.set_defaults(handler=_cmd_montecarlo)
 
     p = sub.add_parser(
