@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from heliafc.experiments.paper import claims as cl
+from heliafc.experiments.paper.stats import steady_stats, tilt_stats
 from heliafc.experiments.paper.tables import claims_md
 
 DOC = Path(__file__).parents[1] / "docs" / "reproduction.md"
@@ -182,7 +183,7 @@ def _trace(n: int = 2001, duration: float = 20.0) -> SimpleNamespace:
 
 def test_steady_stats_on_a_constructed_trace() -> None:
     lo, hi = np.full(4, -0.26), np.full(4, 0.26)
-    s = cl.steady_stats(_trace(), 10.0, (lo, hi))
+    s = steady_stats(_trace(), 10.0, (lo, hi))
     assert s["ss_position_m"] == pytest.approx(0.5)
     assert s["ss_yaw_rad"] == pytest.approx(0.1)
     assert s["ss_abs_roll_rad"] == pytest.approx(0.2)
@@ -191,15 +192,15 @@ def test_steady_stats_on_a_constructed_trace() -> None:
     assert s["at_limit_fraction_run"] == pytest.approx(100 / 2001)
     diverged = _trace()
     diverged.status = "diverged"
-    assert all(math.isnan(v) for v in cl.steady_stats(diverged, 10.0, (lo, hi)).values())
+    assert all(math.isnan(v) for v in steady_stats(diverged, 10.0, (lo, hi)).values())
 
 
 def test_tilt_stats_window() -> None:
     tr = _trace(n=7001, duration=70.0)
     tr.euler[(tr.t >= 50.0) & (tr.t < 60.0), 0] = 0.45
-    s = cl.tilt_stats(tr, (50.0, 60.0))
+    s = tilt_stats(tr, (50.0, 60.0))
     assert s == {"tilt_abs_roll_rad": pytest.approx(0.45), "tilt_abs_pitch_rad": pytest.approx(0.4)}
-    assert all(math.isnan(v) for v in cl.tilt_stats(_trace(), (50.0, 60.0)).values())
+    assert all(math.isnan(v) for v in tilt_stats(_trace(), (50.0, 60.0)).values())
 
 
 # ---------------------------------------------------------------------------

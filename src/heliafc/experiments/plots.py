@@ -184,11 +184,10 @@ def inputs_figure(
         for tr in traces:
             if len(tr.t):
                 ax.plot(tr.t, tr.inputs[:, k], linewidth=1.0, **_style(tr.controller))
-        lim = (
-            None
-            if limits is None
-            else (float(getattr(limits, name)[0]), float(getattr(limits, name)[1]))
-        )
+        lim: tuple[float, float] | None = None
+        if limits is not None:
+            lower, upper = getattr(limits, name)
+            lim = (float(lower), float(upper))
         if lim is not None:
             for v in lim:
                 ax.axhline(v, color="black", linestyle="--", linewidth=0.9)

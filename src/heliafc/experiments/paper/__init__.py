@@ -2,9 +2,9 @@
 
 Modules, in the order they build on each other:
 
-``claims``
-    The claims of the paper's text, the rules that judge them, and the run
-    statistics the rules read (steady errors, tilt).
+``stats``, ``claims``
+    The statistics of a run the claims read (steady errors, tilt); the claims
+    of the paper's text and the rules that judge them.
 ``experiments``
     The experiments of Table 2, the jobs of a reproduction and their running.
 ``tables``, ``figures``

@@ -7,7 +7,7 @@ verdict is the rule the verdict came from.
 
 A row is a dict with ``rotor``, ``scenario``, ``controller``, ``status``,
 ``time`` (last simulated s), ``E_position_m``, ``E_yaw_rad`` (Eq. 72) and
-``steady`` (:func:`steady_stats` and :func:`tilt_stats` of the run).
+``steady`` (the statistics of :mod:`heliafc.experiments.paper.stats`).
 """
 
 from __future__ import annotations
@@ -16,8 +16,6 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
-
-import numpy as np
 
 __all__ = [
     "CLAIMS",
@@ -32,68 +30,11 @@ __all__ = [
     "check_claims",
     "fmt",
     "ratio",
-    "steady_stats",
-    "tilt_stats",
 ]
 
-#: Length of the window at the end of a run over which steady errors are taken, s.
+#: Length of the window at the end of a run over which steady errors are taken
+#: (:func:`~heliafc.experiments.paper.stats.steady_stats`), s.
 STEADY_WINDOW = 10.0
-
-
-# ---------------------------------------------------------------------------
-# Statistics of one run
-
-
-class _Run(Protocol):
-    status: str
-    t: np.ndarray
-    state: np.ndarray
-    euler: np.ndarray
-    inputs: np.ndarray
-    reference: np.ndarray
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
-
-
-def steady_stats(
-    trace: _Run, window: float, limits: tuple[np.ndarray, np.ndarray]
-) -> dict[str, float]:
-    """Statistics over the last ``window`` seconds of a run (nan when diverged/empty).
-
-    Keys: ``ss_position_m``, ``ss_yaw_rad`` (mean error norms), ``ss_abs_roll_rad``,
-    ``ss_abs_pitch_rad`` (mean |angle|), ``at_limit_fraction`` (share of the
-    window's samples with an input within 1e-6 rad of a limit (75)) and
-    ``at_limit_fraction_run`` (the same share over the whole run).
-    """
-    keys = ("ss_position_m", "ss_yaw_rad", "ss_abs_roll_rad", "ss_abs_pitch_rad")
-    if trace.status != "ok" or len(trace.t) == 0:
-        return {k: math.nan for k in (*keys, "at_limit_fraction", "at_limit_fraction_run")}
-    sel = trace.t >= trace.t[-1] - window
-    pos_err = trace.state[sel, :3] - trace.reference[sel, :3]
-    yaw_err = _wrap(trace.euler[sel, 2] - trace.reference[sel, 3])
-    lo, hi = limits
-    at_all = np.any((trace.inputs <= lo + 1e-6) | (trace.inputs >= hi - 1e-6), axis=1)
-    return {
-        "ss_position_m": float(np.mean(np.linalg.norm(pos_err, axis=1))),
-        "ss_yaw_rad": float(np.mean(np.abs(yaw_err))),
-        "ss_abs_roll_rad": float(np.mean(np.abs(trace.euler[sel, 0]))),
-        "ss_abs_pitch_rad": float(np.mean(np.abs(trace.euler[sel, 1]))),
-        "at_limit_fraction": float(np.mean(at_all[sel])),
-        "at_limit_fraction_run": float(np.mean(at_all)),
-    }
-
-
-def tilt_stats(trace: _Run, window: tuple[float, float]) -> dict[str, float]:
-    """Mean |roll| and |pitch| (rad) over ``window`` (nan when the run does not cover it)."""
-    sel = (trace.t >= window[0]) & (trace.t < window[1])
-    if trace.status != "ok" or not np.any(sel):
-        return {"tilt_abs_roll_rad": math.nan, "tilt_abs_pitch_rad": math.nan}
-    return {
-        "tilt_abs_roll_rad": float(np.mean(np.abs(trace.euler[sel, 0]))),
-        "tilt_abs_pitch_rad": float(np.mean(np.abs(trace.euler[sel, 1]))),
-    }
 
 
 # ---------------------------------------------------------------------------
@@ -123,6 +64,12 @@ def _get(rows: Sequence[dict], rotor: str, scenario: str, controller: str) -> di
 
 def _ok(r: dict | None) -> bool:
     return r is not None and r["status"] == "ok"
+
+
+def _pair(rows: Sequence[dict], rotor: str, exp: str) -> tuple[dict | None, dict | None]:
+    """The H-inf and AFC rows of one experiment; (None, None) unless both finished."""
+    h, a = _get(rows, rotor, exp, "hinf"), _get(rows, rotor, exp, "afc_hinf")
+    return (h, a) if _ok(h) and _ok(a) else (None, None)
 
 
 @dataclass(frozen=True)
@@ -210,11 +157,8 @@ class SteadyClaim:
 
     def check(self, rows: Sequence[dict], rotor: str) -> dict[str, Any]:
         """The verdict on one rotor model's runs."""
-        h, a = (
-            _get(rows, rotor, self.experiment, "hinf"),
-            _get(rows, rotor, self.experiment, "afc_hinf"),
-        )
-        if h is None or a is None or not (_ok(h) and _ok(a)):
+        h, a = _pair(rows, rotor, self.experiment)
+        if h is None or a is None:
             return verdict(self, None, "a run diverged", rotor)
         parts, verdicts = [], []
         for key, label, unit in (("ss_position_m", "position", "m"), ("ss_yaw_rad", "yaw", "rad")):
@@ -270,11 +214,8 @@ class RatioClaim:
 
     def check(self, rows: Sequence[dict], rotor: str) -> dict[str, Any]:
         """The verdict on one rotor model's runs."""
-        h, a = (
-            _get(rows, rotor, self.experiment, "hinf"),
-            _get(rows, rotor, self.experiment, "afc_hinf"),
-        )
-        if h is None or a is None or not (_ok(h) and _ok(a)):
+        h, a = _pair(rows, rotor, self.experiment)
+        if h is None or a is None:
             return verdict(self, None, "a run diverged", rotor)
         rp = ratio(h["E_position_m"], a["E_position_m"])
         ry = ratio(h["E_yaw_rad"], a["E_yaw_rad"])
@@ -322,9 +263,8 @@ class TiltClaim:
         for r in rs:
             assert r is not None
             roll, pitch = r["steady"]["tilt_abs_roll_rad"], r["steady"]["tilt_abs_pitch_rad"]
-            parts.append(
-                f"{r['controller']}: mean |roll| {fmt(roll, 3)}, |pitch| {fmt(pitch, 3)} rad over {w}"
-            )
+            angles = f"mean |roll| {fmt(roll, 3)}, |pitch| {fmt(pitch, 3)} rad"
+            parts.append(f"{r['controller']}: {angles} over {w}")
             ok = ok and self.angles.holds(roll) and self.angles.holds(pitch)
         return verdict(self, ok, "; ".join(parts), rotor)
 
@@ -384,7 +324,8 @@ class SaturationClaim:
         return verdict(self, None if any_missing and ok_all else ok_all, "; ".join(parts), rotor)
 
 
-#: Experiment 2's tilt claim (its window is also where :func:`tilt_stats` is taken).
+#: Experiment 2's tilt claim; the reproduction takes
+#: :func:`~heliafc.experiments.paper.stats.tilt_stats` over its window.
 TILT = TiltClaim(
     "tilt",
     "Exp. 2: roll and pitch near 0.5 rad under the 50 N step forces",

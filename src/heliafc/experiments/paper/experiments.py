@@ -12,7 +12,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from heliafc.experiments.paper.claims import STEADY_WINDOW, TILT, steady_stats, tilt_stats
+from heliafc.experiments.paper.claims import STEADY_WINDOW, TILT
+from heliafc.experiments.paper.stats import steady_stats, tilt_stats
 from heliafc.experiments.runs import Trace, simulate_controller
 from heliafc.experiments.scenario import Scenario, load_scenario
 from heliafc.support.processes import process_pool
@@ -112,9 +113,9 @@ def job_scenario(job: Job) -> Scenario:
 
 def run_job(job: Job) -> tuple[Job, Trace, dict[str, float]]:
     """Run one job; return it with a thinned trace (for figures) and its statistics
-    (:func:`~heliafc.experiments.paper.claims.steady_stats` over the last
+    (:func:`~heliafc.experiments.paper.stats.steady_stats` over the last
     :data:`~heliafc.experiments.paper.claims.STEADY_WINDOW` s, at most a quarter of the
-    run, and :func:`~heliafc.experiments.paper.claims.tilt_stats`)."""
+    run, and :func:`~heliafc.experiments.paper.stats.tilt_stats`)."""
     scenario = job_scenario(job)
     heli = scenario.load_helicopter()
     trace = simulate_controller(scenario, job.controller, heli)

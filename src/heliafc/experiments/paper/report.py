@@ -64,10 +64,14 @@ def _vec(v: Sequence[float]) -> str:
     return "(" + ", ".join(f"{x:g}" for x in v) + ")"
 
 
+def _num(x: float) -> str:
+    return f"{x:g}"
+
+
 def setup_text(setup: dict[str, list[Any]]) -> str:
     """One sentence of the set-up; a field with several values lists them with "or"."""
 
-    def each(name: str, show: Callable[[Any], str]) -> str:
+    def each(name: str, show: Callable[[Any], str] = str) -> str:
         return " or ".join(show(v) for v in setup[name])
 
     rate = each("control_rate_hz", lambda r: "continuous" if r is None else f"sampled at {r:g} Hz")
@@ -76,13 +80,13 @@ def setup_text(setup: dict[str, list[Any]]) -> str:
         lambda r: "a new draw every controller sample" if r is None else f"drawn at {r:g} Hz",
     )
     return (
-        f"{each('plant', str)} plant, duration {each('duration_s', lambda d: f'{d:g}')} s, "
-        f"RK4 step {each('dt_s', lambda d: f'{1000 * d:g}')} ms, controller {rate}, "
-        f"accelerometer noise variance {each('accel_noise_variance', lambda v: f'{v:g}')} "
-        f"per axis per sample ({noise_rate}), seed {each('seed', str)}, start at "
-        f"{each('initial_position_m', _vec)} m with psi {each('initial_yaw_rad', lambda v: f'{v:g}')}"
-        f" rad, set-point {each('reference_position_m', _vec)} m, gains "
-        f"{each('gains', str)}, AFC prefilter cutoffs {each('afc_cutoffs_rad_s', _vec)} rad/s"
+        f"{each('plant')} plant, duration {each('duration_s', _num)} s, "
+        f"RK4 step {each('dt_s', lambda d: _num(1000 * d))} ms, controller {rate}, "
+        f"accelerometer noise variance {each('accel_noise_variance', _num)} per axis per "
+        f"sample ({noise_rate}), seed {each('seed')}, start at "
+        f"{each('initial_position_m', _vec)} m with psi {each('initial_yaw_rad', _num)} rad, "
+        f"set-point {each('reference_position_m', _vec)} m, gains {each('gains')}, "
+        f"AFC prefilter cutoffs {each('afc_cutoffs_rad_s', _vec)} rad/s"
     )
 
 
