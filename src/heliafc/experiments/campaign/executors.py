@@ -86,7 +86,7 @@ class Work:
     workers: int
     chunk_size: int
     advance: Callable[[str], None]
-    _counted: set[int] = field(default_factory=set)
+    _counted: set[int] = field(default_factory=set, init=False, repr=False)
 
     @property
     def runs_dir(self) -> Path:
