@@ -141,7 +141,7 @@ def problem(message: str, *at: str | int, label: str = "") -> PydanticCustomErro
     )
 
 
-def dotted(loc: Loc) -> str:
+def _dotted(loc: Loc) -> str:
     """``("disturbances", 0, "omega")`` -> ``"disturbances[0].omega"``."""
     out = ""
     for part in loc:
@@ -157,8 +157,9 @@ def describe_error(exc: ValidationError, model: type[BaseModel]) -> str:
     errors = exc.errors(include_url=False)
     err = min(errors, key=lambda e: e["type"] != "extra_forbidden")
     ctx = err.get("ctx") or {}
-    loc: Loc = tuple(err["loc"]) + tuple(ctx.get("at", ()))
-    label = f" ({ctx['label']})" if ctx.get("label") else ""
+    ours = err["type"] == "problem"
+    loc: Loc = tuple(err["loc"]) + (tuple(ctx["at"]) if ours else ())
+    label = f" ({ctx['label']})" if ours and ctx["label"] else ""
     root = model.model_json_schema()
     node = _node(root, loc)
     what = _what(root, node) if node is not None else ""
@@ -180,13 +181,13 @@ def describe_error(exc: ValidationError, model: type[BaseModel]) -> str:
         text = f"must be {what.replace('a number', 'a finite number', 1)}, got {got}"
     else:
         text = f"must be {what}, got {got}"
-    return f"field '{dotted(loc)}'{label}: {text}"
+    return f"field '{_dotted(loc)}'{label}: {text}"
 
 
 def _table_name(loc: Loc) -> str:
     if not loc:
         return ""
-    name = dotted(tuple(p for p in loc if isinstance(p, str)))
+    name = _dotted(tuple(p for p in loc if isinstance(p, str)))
     return f" in [[{name}]]" if isinstance(loc[-1], int) else f" in [{name}]"
 
 

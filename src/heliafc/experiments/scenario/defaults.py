@@ -3,7 +3,8 @@
 What a scenario shares with one closed-loop run (duration, step, rates,
 initial state, set-point, noise, gains, AFC cutoffs ...) defaults to the
 :class:`~heliafc.sim.config.SimConfig` dataclass, :data:`SIM`; a disturbance's
-optional fields default to :class:`~heliafc.model.disturbance.DisturbanceSpec`.
+optional fields default to :class:`~heliafc.model.disturbance.DisturbanceSpec`,
+a reference sine's to :class:`~heliafc.sim.reference.ReferenceSine`.
 Only what a run does not have is set here.
 """
 
@@ -14,12 +15,14 @@ from typing import Any
 
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.sim.config import SimConfig
+from heliafc.sim.reference import ReferenceSine
 
 __all__ = [
     "CONTROLLER_NAMES",
     "DISTURBANCE",
     "HELICOPTER",
     "RECORD_PERIOD",
+    "REFERENCE_SINE",
     "SIM",
     "SIMULATED",
     "record_every_for",
@@ -27,12 +30,18 @@ __all__ = [
 
 #: Every setting of a run at its default.
 SIM = SimConfig()
+
+
+def _optional_fields(cls: type) -> dict[str, Any]:
+    return {
+        f.name: f.default for f in dataclasses.fields(cls) if f.default is not dataclasses.MISSING
+    }
+
+
 #: The defaults of a disturbance's optional fields (omega, phase, end, frame, tau).
-DISTURBANCE: dict[str, Any] = {
-    f.name: f.default
-    for f in dataclasses.fields(DisturbanceSpec)
-    if f.default is not dataclasses.MISSING
-}
+DISTURBANCE = _optional_fields(DisturbanceSpec)
+#: The defaults of a reference sine's optional fields (phase).
+REFERENCE_SINE = _optional_fields(ReferenceSine)
 #: The controllers compared when a scenario names none.
 CONTROLLER_NAMES = ("hinf", "afc_hinf")
 #: The helicopter simulated when a scenario names none: Table 1.

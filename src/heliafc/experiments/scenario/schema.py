@@ -14,7 +14,6 @@ whether the files it names are valid is checked when the
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Annotated, Any
 
@@ -24,6 +23,8 @@ from heliafc.experiments.scenario.defaults import (
     CONTROLLER_NAMES,
     DISTURBANCE,
     HELICOPTER,
+    RECORD_PERIOD,
+    REFERENCE_SINE,
     SIM,
     SIMULATED,
 )
@@ -31,7 +32,7 @@ from heliafc.model import disturbance
 from heliafc.model.disturbance import MAX_GUST_SAMPLES, gust_step
 from heliafc.sim import config
 from heliafc.sim.kernel import POSITION_LIMIT
-from heliafc.sim.reference import AXES, ReferenceSine
+from heliafc.sim.reference import AXES
 from heliafc.support.validation import OneOf, Table, choices, described, problem, show
 
 __all__ = [
@@ -99,8 +100,8 @@ class Simulation(Table):
     )
     record_every: int | None = described(
         None,
-        "keep every k-th step in the time series, 0: none (metrics only); "
-        "default: the steps in 10 ms (100 Hz)",
+        "keep every k-th step in the time series, 0: none (metrics only); default: the "
+        f"steps in {RECORD_PERIOD * 1e3:g} ms ({1.0 / RECORD_PERIOD:g} Hz)",
         "steps",
         ge=0,
         lt=_INT_END,
@@ -141,9 +142,7 @@ class ReferenceSineTable(Table):
     axis: Annotated[str, OneOf(lambda: AXES)] = described(..., "axis of the set-point", "-")
     amplitude: float = described(..., "amplitude: m on x, y, z; rad on yaw", "m or rad")
     omega: float = described(..., "angular frequency", "rad/s", gt=0)
-    phase: float = described(
-        {f.name: f.default for f in dataclasses.fields(ReferenceSine)}["phase"], "phase", "rad"
-    )
+    phase: float = described(REFERENCE_SINE["phase"], "phase", "rad")
 
 
 class Reference(Table):
