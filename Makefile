@@ -22,6 +22,7 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
+# The suite includes one quick smoke run of `heliafc bench --quick` (tests/test_bench.py).
 test: $(STAMP) lint typecheck
 	$(PY) -m pytest -q
 
@@ -32,6 +33,17 @@ clean:
 	rm -rf $(VENV) results .pytest_cache .mypy_cache .ruff_cache
 
 record: reproduce
-	$(PY) -m heliafc.experiments.record results docs/reproduction.md
-	$(PY) -m heliafc.experiments.hypotheses docs/reproduction.md
-	$(PY) -m heliafc.experiments.studies docs/studies.md
+	$(PY) -m heliafc.experiments.paper.record results docs/reproduction.md
+	$(PY) -m heliafc.experiments.paper.hypotheses docs/reproduction.md
+	$(PY) -m heliafc.experiments.paper.studies docs/studies.md
+	$(PY) -m heliafc.experiments.reference_tables docs
+
+# The 1000-run and gust campaigns (minutes): rewrites the blocks of docs/montecarlo.md.
+.PHONY: montecarlo-record
+montecarlo-record: $(STAMP)
+	$(PY) -m heliafc.experiments.campaign.record docs/montecarlo.md
+
+# The slow benchmark (every stage, several minutes): rewrites the blocks of docs/benchmarks.md.
+.PHONY: bench-record
+bench-record: $(STAMP)
+	$(VENV)/bin/heliafc bench --record docs/benchmarks.md --out results/bench.json --no-progress

@@ -85,6 +85,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     out = Path(args.out)
     _check_out(out)
+    if not args.overwrite and out.is_dir() and any(out.iterdir()):
+        raise UsageError(f"--out {out}: directory is not empty; pass --overwrite to replace it")
     summary = run_scenario(scenario, out, progress=not args.no_progress)
     _print_summary(summary, out)
     return EXIT_OK
@@ -117,6 +119,8 @@ def _print_summary(summary: dict[str, Any], out: Path) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from heliafc.experiments.runs import RUN_FILES
+
     table = Table(
         title=f"{summary['scenario']} ({summary['rotor']} rotor, {summary['duration']:g} s)"
     )
@@ -148,19 +152,22 @@ def _print_summary(summary: dict[str, Any], out: Path) -> None:
     console = Console()
     console.width = max(console.width, 110)
     console.print(table)
-    console.print(
-        f"wrote {out}/summary.json, timeseries.npz, response.png, inputs.png, manifest.json"
-    )
+    skipped = summary.get("not_written", {})
+    written = [n for n in RUN_FILES if n not in skipped]
+    console.print(f"wrote {out}/" + ", ".join(written))
+    for reason in dict.fromkeys(skipped.values()):
+        names = ", ".join(n for n, r in skipped.items() if r == reason)
+        console.print(f"not written: {names} ({reason})")
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from heliafc.experiments.paper import reproduce
+    from heliafc.experiments.paper.report import reproduce
 
     out = Path(args.out)
     _check_out(out)
     rotors = ["bemt", "printed", "linear"] if args.rotor == "all" else [args.rotor]
     if args.duration is not None:  # report a bad --duration against the option
-        from heliafc.experiments.paper import job_scenario, jobs_for
+        from heliafc.experiments.paper.experiments import job_scenario, jobs_for
 
         for job in jobs_for(rotors):
             _override(job_scenario(job), {"duration": ("--duration", args.duration)})
@@ -217,17 +224,15 @@ def _cmd_synth(args: argparse.Namespace) -> int:
 
 
 def _cmd_montecarlo(args: argparse.Namespace) -> int:
-    # Provided by heliafc.experiments.campaign (another module's owner).
-    from heliafc.experiments.campaign import main_montecarlo
+    from heliafc.experiments.campaign.cli import main_montecarlo
 
-    return int(main_montecarlo(args) or 0)
+    return main_montecarlo(args)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    # Provided by heliafc.experiments.bench (another module's owner).
     from heliafc.experiments.bench import main_bench
 
-    return int(main_bench(args) or 0)
+    return main_bench(args)
 
 
 def _external_arguments(parser: argparse.ArgumentParser, module: str, hook: str) -> None:
@@ -258,7 +263,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         description="Unmanned-helicopter simulation and acceleration-feedback-enhanced "
         "H-infinity control (He & Han, JGCD 2010).",
     )
-    from heliafc.experiments.runs import package_version
+    from heliafc.support.provenance import package_version
 
     parser.add_argument("--version", action="version", version=f"heliafc {package_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -276,6 +281,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_positive_float, help="override the duration, s")
     p.add_argument("--seed", type=_seed, help="override the noise seed")
     p.add_argument("--rotor", choices=rotors, help="override the rotor model")
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace the run files in a non-empty --out"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(handler=_cmd_run)
 
@@ -307,7 +315,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         help="synthesize and verify the H-infinity gains (LMI of Theorem 1)",
         description="Verify the paper's gains (66)-(67) against Theorem 1, solve the LMI (55) "
         "for the position and yaw loops, check the result independently (Hamiltonian "
-        "bisection, frequency sweep, a P for inequality 42) and print a report.",
+        "level-set iteration, frequency sweep, a P for inequality 42) and print a report.",
     )
     p.add_argument("--gamma", type=_positive_float, default=1.0, help="L2 gain bound (default 1)")
     p.add_argument(
@@ -325,10 +333,13 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "montecarlo",
         help="Monte Carlo campaign over parameters, seeds and disturbances",
-        description="Monte Carlo campaign (heliafc.experiments.campaign).",
+        description="Monte Carlo campaign (docs/montecarlo.md): seeded runs in parallel, "
+        "resumable and extendable.",
     )
     if command == "montecarlo":
-        _external_arguments(p, "heliafc.experiments.campaign", "add_montecarlo_arguments")
+        from heliafc.experiments.campaign.cli import add_montecarlo_arguments
+
+        add_montecarlo_arguments(p)
     p.set_defaults(handler=_cmd_montecarlo)
 
     p = sub.add_parser(
@@ -336,8 +347,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         help="benchmark the closed loop against python-control and solve_ivp",
         description="Speed benchmarks (heliafc.experiments.bench).",
     )
-    if command == "bench":
-        _external_arguments(p, "heliafc.experiments.bench", "add_bench_arguments")
+    if command == "bench":  # imported only when needed: the bench pulls in scipy and control
+        from heliafc.experiments.bench import add_arguments
+
+        add_arguments(p)
     p.set_defaults(handler=_cmd_bench)
     return parser
 

@@ -33,6 +33,7 @@ from heliafc.model.layout import P_G, P_M, X_OMEGA
 __all__ = [
     "afc_hinf_update",
     "fl_hinf_inputs",
+    "gains_stamp",
     "hinf_build",
     "hinf_output",
     "hinf_prefilter_rhs",
@@ -354,7 +355,7 @@ def hinf_prefilter_rhs(
 # Build (Python)
 
 
-def _gains_stamp(gains: str) -> str:
+def gains_stamp(gains: str) -> str:
     """Content hash of a gains file ('' for the named gain sets), so an edited file is read
     again by :func:`afc_matrices`."""
     if gains in ("paper", "synthesized"):
@@ -367,7 +368,7 @@ def _gains_stamp(gains: str) -> str:
 
 def load_hinf_gains(gains: str) -> tuple[np.ndarray, np.ndarray]:
     """K1 (3, 12) and K2 (1, 2): Eq. (66)-(67), the LMI solution, or a gains file."""
-    return _load_gains(gains, _gains_stamp(gains))
+    return _load_gains(gains, gains_stamp(gains))
 
 
 @lru_cache(maxsize=16)
@@ -440,7 +441,7 @@ def hinf_build(setup: ControllerSetup, afc: bool) -> ControllerData:
             raise ValueError(f"afc_cutoffs must be three finite numbers > 0, got {cfg.afc_cutoffs}")
         pos, yaw = afc_matrices(
             cfg.gains,
-            _gains_stamp(cfg.gains),
+            gains_stamp(cfg.gains),
             setup.control_period,
             (cutoffs[0], cutoffs[1], cutoffs[2]),
         )
