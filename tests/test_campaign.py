@@ -453,8 +453,10 @@ def test_end_to_end_real_simulation(scenario: Any, tmp_path: Path) -> None:
     b = run_campaign(short, 4, tmp_path / "b", executor="serial", **kw)
     assert a.files["csv"].read_bytes() == b.files["csv"].read_bytes()
     rows = _csv(a.files["csv"])
+    # On the bemt rotor H-infinity alone turns away from its heading (docs/reproduction.md).
+    assert {r["afc_hinf.status"] for r in rows} == {"ok"}
     for ctrl in short.controllers:
-        assert {r[f"{ctrl}.status"] for r in rows} <= {"ok", "diverged"}
+        assert {r[f"{ctrl}.status"] for r in rows} <= {"ok", "heading_lost", "diverged"}
         assert all(float(r[f"{ctrl}.E_position_m"]) >= 0.0 for r in rows)
 
 

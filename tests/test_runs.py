@@ -53,11 +53,14 @@ def test_summary_keys_and_types(exp2_run: tuple[Path, dict]) -> None:
     assert summary == returned
     assert set(summary["controllers"]) == {"hinf", "afc_hinf"}
     for entry in summary["controllers"].values():
-        assert entry["status"] in ("ok", "diverged")
+        assert entry["status"] in ("ok", "heading_lost", "diverged")
         if entry["status"] == "diverged":
             assert isinstance(entry["reason"], str) and isinstance(entry["time"], float)
         else:
             assert "reason" not in entry and "time" not in entry
+        if entry["status"] == "heading_lost":
+            assert entry["heading_lost_time_s"] > 0.0
+        assert entry["max_abs_heading_error_rad"] >= 0.0
         for key in METRIC_KEYS:
             assert isinstance(entry[key], float) and entry[key] >= 0.0, key
         for key in ("inputs_min", "inputs_max"):

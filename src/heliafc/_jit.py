@@ -1,31 +1,77 @@
-"""The one numba decorator of the compiled core.
+"""The numba decorators of the compiled core.
 
 ``error_model="numpy"`` lets a float division by zero give inf/nan (caught by
 the simulation's divergence check and reported as a status) instead of
 raising ZeroDivisionError, and spares the kernel the per-division branch.
 With ``NUMBA_DISABLE_JIT=1`` the decorated functions run as plain Python.
+
+Cache. numba's on-disk cache checks only the source file of the function it
+compiled, not those of the functions it calls from other modules; a kernel
+compiled before a controller module changed would keep the old controller.
+Every heliafc function is therefore cached in a directory named by a hash of
+all of the package's sources (``<package>/__pycache__/numba/<hash>``, or
+``$HELIAFC_NUMBA_CACHE/<hash>``): any source change starts a fresh cache.
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, TypeVar
 
+from numba import __version__ as numba_version
 from numba import njit
 
-__all__ = ["jit", "jit_inline"]
+__all__ = ["CACHE_DIR", "jit", "jit_inline"]
 
 F = TypeVar("F")
+
+_PACKAGE = Path(__file__).resolve().parent
+numba_config: Any = importlib.import_module("numba.core.config")
+
+
+def _source_hash() -> str:
+    digest = hashlib.sha256(numba_version.encode())
+    for path in sorted(_PACKAGE.rglob("*.py")):
+        digest.update(path.relative_to(_PACKAGE).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+#: Where the compiled functions are cached (see the module docstring).
+CACHE_DIR = str(
+    Path(os.environ.get("HELIAFC_NUMBA_CACHE") or _PACKAGE / "__pycache__" / "numba")
+    / _source_hash()
+)
+
+
+@contextmanager
+def _cache_dir() -> Iterator[None]:
+    """numba's cache directory set to :data:`CACHE_DIR` while a function is decorated (the
+    location is fixed at decoration), and the user's setting restored after."""
+    previous = numba_config.CACHE_DIR
+    numba_config.CACHE_DIR = CACHE_DIR
+    try:
+        yield
+    finally:
+        numba_config.CACHE_DIR = previous
 
 
 def jit(func: F) -> F:
     """Compile ``func`` with numba (``njit``, cached, numpy error model)."""
-    compiled: Any = njit(cache=True, error_model="numpy")(func)
+    with _cache_dir():
+        compiled: Any = njit(cache=True, error_model="numpy")(func)
     return compiled
 
 
 def jit_inline(func: F) -> F:
-    """Like :func:`jit`, and inlined into its callers by numba (at the IR level): for the
-    small per-sample functions of the kernel, whose call overhead with many array
-    arguments would otherwise be paid at every sample."""
-    compiled: Any = njit(cache=True, error_model="numpy", inline="always")(func)
+    """Like :func:`jit`, and inlined into its callers by numba at the IR level: for the
+    per-sample functions of the kernel, whose call overhead with many array arguments
+    would otherwise be paid at every sample."""
+    with _cache_dir():
+        compiled: Any = njit(cache=True, error_model="numpy", inline="always")(func)
     return compiled

@@ -59,6 +59,7 @@ METRIC_KEYS = (
     "final_yaw_error_rad",
     "max_abs_roll_rad",
     "max_abs_pitch_rad",
+    "max_abs_heading_error_rad",
 )
 
 #: (column name, unit) of every recorded array, in column order. Positions and
@@ -90,7 +91,8 @@ _NO_ROWS = "no time series recorded (record_every = 0)"
 class Trace:
     """One controller's run as plain arrays (picklable, independent of the simulator).
 
-    ``status`` is ``"ok"`` or ``"diverged"``; ``t_end`` the last simulated time, s.
+    ``status`` is ``"ok"``, ``"heading_lost"`` or ``"diverged"``
+    (:class:`heliafc.sim.Status`); ``t_end`` the last simulated time, s.
     """
 
     controller: str
@@ -147,9 +149,11 @@ def simulate_controller(
 def summary_entry(trace: Trace) -> dict[str, Any]:
     """The ``summary.json`` entry of one controller."""
     entry: dict[str, Any] = {"status": trace.status}
-    if trace.status != "ok":
+    if trace.status == "diverged":
         entry["reason"] = trace.reason
         entry["time"] = trace.t_end
+    if trace.status == "heading_lost":
+        entry["heading_lost_time_s"] = trace.metrics.get("heading_lost_time_s")
     for key in METRIC_KEYS:
         entry[key] = trace.metrics.get(key, math.nan)
     for key in ("inputs_min", "inputs_max"):

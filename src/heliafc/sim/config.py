@@ -71,6 +71,9 @@ class SimConfig:
         (``heliafc synth``), or a gains file (.json/.npz, ``heliafc synth --save``).
     record_every : int
         Keep every k-th step in the time series; 0 keeps none (metrics only).
+    tunings : tuple of (controller, path)
+        Tuning files (TOML) of baselines, replacing their shipped defaults
+        (:mod:`heliafc.control.controllers.tuning`, docs/baselines.md).
     """
 
     controller: str = "afc_hinf"
@@ -92,3 +95,4 @@ class SimConfig:
     gains: str = "paper"
     afc_cutoffs: tuple[float, float, float] = (5.0, 10.0, 10.0)
     record_every: int = 1
+    tunings: tuple[tuple[str, str], ...] = ()

@@ -9,7 +9,7 @@ A Python controller is any object with two methods::
 buffers, valid during the call (copy what you keep). The loop runs at the
 scenario's control rate: measure (plant right-hand side at the held inputs
 plus the scenario's noise), ``update``, limits (75) when the scenario
-saturates, then :func:`heliafc.sim.kernel.advance_held` over one period.
+saturates, then :func:`heliafc.sim.advance.advance_held` over one period.
 A malformed output (not four finite numbers) ends the run with
 ``ExitReason.CONTROLLER_ERROR``; an exception in the controller propagates.
 """
@@ -25,8 +25,9 @@ from heliafc.control.controllers.dispatch import controller_update
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.layout import N_STATE, pack_params
 from heliafc.params import Helicopter
-from heliafc.sim import kernel as K
+from heliafc.sim import advance as A
 from heliafc.sim.config import SimConfig
+from heliafc.sim.kernel_layout import O_RECORD
 from heliafc.sim.reference import reference_at
 from heliafc.sim.result import Result, make_result
 from heliafc.sim.simulate import RunInputs
@@ -171,13 +172,13 @@ def simulate_python(
     )
     m = Measurement(X, acc, R, ref)
     lo, hi = helicopter.limits.lower, helicopter.limits.upper
-    K.init_metrics(run.metrics)
+    A.init_metrics(run.metrics)
     n_steps, sps, dt = run.n_steps, run.steps_per_sample, config.dt
     status, n_rec, k, t = int(ExitReason.COMPLETED), 0, 0, 0.0
     while k < n_steps:
         t = k * dt
         noise_row = run.noise[(k // sps) % run.noise.shape[0]]
-        m.euler[:] = K.measure(run.P, run.opts, t, X, u, run.dist, noise_row, acc, R, xdot, wp)
+        m.euler[:] = A.measure(run.P, run.opts, t, X, u, run.dist, noise_row, acc, R, xdot, wp)
         reference_at(run.ref0, run.ref_sines, t, ref)
         m.t = t
         u_cmd = np.asarray(controller.update(t, m), dtype=float)
@@ -188,7 +189,7 @@ def simulate_python(
             v = float(u_cmd[i])
             u[i] = min(max(v, lo[i]), hi[i]) if config.saturate else v  # Eq. (75)
         k1 = min(k + sps, n_steps)
-        status, n_rec, t = K.advance_held(
+        status, n_rec, t = A.advance_held(
             run.P,
             run.opts,
             dt,
@@ -209,7 +210,7 @@ def simulate_python(
         k = k1
     if status == int(ExitReason.COMPLETED):
         t = n_steps * dt
-        n_rec = K.record_final(
+        n_rec = A.record_final(
             n_steps,
             dt,
             X,
@@ -217,11 +218,11 @@ def simulate_python(
             acc,
             run.ref0,
             run.ref_sines,
-            int(run.opts[K.O_RECORD]),
+            int(run.opts[O_RECORD]),
             run.out,
             run.metrics,
             n_rec,
         )
     else:
-        K.finish_metrics(run.metrics)
+        A.finish_metrics(run.metrics)
     return make_result(config, int(status), float(t), run.out[:n_rec], run.metrics)

@@ -9,7 +9,7 @@ import numpy as np
 
 from heliafc.model.layout import STATE_NAMES
 from heliafc.params import INPUT_NAMES
-from heliafc.sim import kernel as K
+from heliafc.sim import kernel_layout as L
 from heliafc.sim.config import SimConfig
 from heliafc.sim.status import ExitReason, Status
 
@@ -126,7 +126,7 @@ def make_result(
     exit_reason = ExitReason(status)
     if exit_reason is not ExitReason.COMPLETED:
         verdict = Status.DIVERGED
-    elif metrics[K.M_HEADING_LOST_T] >= 0.0:
+    elif metrics[L.M_HEADING_LOST_T] >= 0.0:
         verdict = Status.HEADING_LOST
     else:
         verdict = Status.OK
@@ -135,27 +135,27 @@ def make_result(
         status=verdict,
         exit=exit_reason,
         t_end=t_end,
-        t=np.ascontiguousarray(rows[:, K.C_T]),
-        state=np.ascontiguousarray(rows[:, K.C_X : K.C_X + 13]),
-        inputs=np.ascontiguousarray(rows[:, K.C_U : K.C_U + 4]),
-        reference=np.ascontiguousarray(rows[:, K.C_REF : K.C_REF + 4]),
-        accel_measured=np.ascontiguousarray(rows[:, K.C_ACC : K.C_ACC + 6]),
+        t=np.ascontiguousarray(rows[:, L.C_T]),
+        state=np.ascontiguousarray(rows[:, L.C_X : L.C_X + 13]),
+        inputs=np.ascontiguousarray(rows[:, L.C_U : L.C_U + 4]),
+        reference=np.ascontiguousarray(rows[:, L.C_REF : L.C_REF + 4]),
+        accel_measured=np.ascontiguousarray(rows[:, L.C_ACC : L.C_ACC + 6]),
         metrics=metrics_dict(metrics),
     )
 
 
 def metrics_dict(m: np.ndarray) -> dict[str, Any]:
     """The named metrics of a kernel metrics vector."""
-    lost = float(m[K.M_HEADING_LOST_T])
+    lost = float(m[L.M_HEADING_LOST_T])
     return {
-        "E_position_m": float(m[K.M_E_POS]),
-        "E_yaw_rad": float(m[K.M_E_YAW]),
-        "final_position_error_m": float(m[K.M_FINAL_POS]),
-        "final_yaw_error_rad": float(m[K.M_FINAL_YAW]),
-        "max_abs_roll_rad": float(m[K.M_MAX_ROLL]),
-        "max_abs_pitch_rad": float(m[K.M_MAX_PITCH]),
-        "inputs_min": {n: float(m[K.M_UMIN + i]) for i, n in enumerate(INPUT_NAMES)},
-        "inputs_max": {n: float(m[K.M_UMAX + i]) for i, n in enumerate(INPUT_NAMES)},
-        "max_abs_heading_error_rad": float(m[K.M_MAX_HEADING]),
+        "E_position_m": float(m[L.M_E_POS]),
+        "E_yaw_rad": float(m[L.M_E_YAW]),
+        "final_position_error_m": float(m[L.M_FINAL_POS]),
+        "final_yaw_error_rad": float(m[L.M_FINAL_YAW]),
+        "max_abs_roll_rad": float(m[L.M_MAX_ROLL]),
+        "max_abs_pitch_rad": float(m[L.M_MAX_PITCH]),
+        "inputs_min": {n: float(m[L.M_UMIN + i]) for i, n in enumerate(INPUT_NAMES)},
+        "inputs_max": {n: float(m[L.M_UMAX + i]) for i, n in enumerate(INPUT_NAMES)},
+        "max_abs_heading_error_rad": float(m[L.M_MAX_HEADING]),
         "heading_lost_time_s": lost if lost >= 0.0 else None,
     }

@@ -15,8 +15,9 @@ from heliafc.model.plant import DESIGN, FULL
 from heliafc.model.rigid_body import euler_to_quat
 from heliafc.model.trim import rotor_code
 from heliafc.params import Helicopter
-from heliafc.sim import kernel as K
+from heliafc.sim import kernel_layout as L
 from heliafc.sim.config import PLANTS, SimConfig
+from heliafc.sim.kernel import run_kernel
 from heliafc.sim.reference import pack_reference
 from heliafc.sim.result import Result, make_result
 
@@ -92,15 +93,15 @@ class RunInputs:
         self.steps_per_sample = max(sps, 1)
         self.P = pack_params(helicopter)
         self.Pc = self.P if design is None else pack_params(design)
-        self.opts = np.zeros(K.N_OPTS, dtype=np.int64)
-        self.opts[K.O_PLANT] = DESIGN if config.plant == "design" else FULL
-        self.opts[K.O_ROTOR] = rotor_code(config.rotor)
-        self.opts[K.O_CTRL] = code
-        self.opts[K.O_SATURATE] = int(config.saturate)
-        self.opts[K.O_CONTINUOUS] = int(self.continuous)
-        self.opts[K.O_STEPS] = self.n_steps
-        self.opts[K.O_SPS] = self.steps_per_sample
-        self.opts[K.O_RECORD] = config.record_every
+        self.opts = np.zeros(L.N_OPTS, dtype=np.int64)
+        self.opts[L.O_PLANT] = DESIGN if config.plant == "design" else FULL
+        self.opts[L.O_ROTOR] = rotor_code(config.rotor)
+        self.opts[L.O_CTRL] = code
+        self.opts[L.O_SATURATE] = int(config.saturate)
+        self.opts[L.O_CONTINUOUS] = int(self.continuous)
+        self.opts[L.O_STEPS] = self.n_steps
+        self.opts[L.O_SPS] = self.steps_per_sample
+        self.opts[L.O_RECORD] = config.record_every
         self.x0 = np.zeros(N_STATE)
         self.x0[0:3] = config.initial_position
         euler_to_quat(0.0, 0.0, config.initial_yaw, self.x0[6:10])
@@ -110,8 +111,8 @@ class RunInputs:
         self.dist = pack_disturbances(config.disturbances, config.duration, config.seed)
         self.noise = _measurement_noise(config, self.n_steps, sps)
         rec = config.record_every
-        self.out = np.zeros((self.n_steps // rec + 1 if rec > 0 else 0, K.N_COLS))
-        self.metrics = np.zeros(K.N_METRICS)
+        self.out = np.zeros((self.n_steps // rec + 1 if rec > 0 else 0, L.N_COLS))
+        self.metrics = np.zeros(L.N_METRICS)
 
     def setup(self) -> ControllerSetup:
         """What a controller is built from."""
@@ -167,7 +168,7 @@ def simulate(
 
         return simulate_python(helicopter, config, design, controller)
     run, data = prepare(helicopter, config, design)
-    kernel: Any = K.run_kernel  # numba dispatcher; typed by its Python signature
+    kernel: Any = run_kernel  # numba dispatcher; typed by its Python signature
     status, t_end, n_done = kernel(
         run.P,
         run.Pc,

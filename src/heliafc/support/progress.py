@@ -55,7 +55,9 @@ def progress_bar(
     task = bar.add_task(description, total=total, completed=completed)
 
     def advance(label: str, steps: int = 1) -> None:
-        bar.update(task, advance=steps, description=f"{description}: {label}" if label else description)
+        bar.update(
+            task, advance=steps, description=f"{description}: {label}" if label else description
+        )
 
     with bar:
         yield advance

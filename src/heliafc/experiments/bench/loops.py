@@ -31,7 +31,7 @@ from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO
 from heliafc.model.plant import plant_rhs
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.params import Helicopter
-from heliafc.sim import kernel as K
+from heliafc.sim import kernel_layout as L
 from heliafc.sim.config import SimConfig
 from heliafc.sim.reference import reference_at
 from heliafc.sim.simulate import prepare
@@ -74,7 +74,7 @@ class ClosedLoop:
             )
         run, data = prepare(helicopter, dataclasses.replace(config, control_rate=None))
         self.P = run.P
-        self.plant_kind, self.rotor_kind = int(run.opts[K.O_PLANT]), int(run.opts[K.O_ROTOR])
+        self.plant_kind, self.rotor_kind = int(run.opts[L.O_PLANT]), int(run.opts[L.O_ROTOR])
         self.is_trim = config.controller == "trim"
         self.afc = config.controller == "afc_hinf"
         self.saturate = bool(config.saturate)

@@ -63,7 +63,7 @@ def _get(rows: Sequence[dict], rotor: str, scenario: str, controller: str) -> di
 
 
 def _ok(r: dict | None) -> bool:
-    return r is not None and r["status"] == "ok"
+    return r is not None and r["status"] != "diverged"  # completed (heading lost or not)
 
 
 def _pair(rows: Sequence[dict], rotor: str, exp: str) -> tuple[dict | None, dict | None]:

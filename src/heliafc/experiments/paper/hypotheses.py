@@ -126,7 +126,7 @@ def run_variant(v: Variant, nominal: Helicopter) -> list[float]:
     for exp in ("exp3", "exp5"):
         for ctrl in ("hinf", "afc_hinf"):
             r = simulate(truth, _config(exp, ctrl, v), design=nominal)
-            ok = r.status.value == "ok"
+            ok = r.status.value != "diverged"
             e = r.metrics
             out[(exp, ctrl)] = (
                 e["E_position_m"] if ok else math.nan,

@@ -38,7 +38,7 @@ def steady_stats(
     ``at_limit_fraction_run`` (the same share over the whole run).
     """
     keys = ("ss_position_m", "ss_yaw_rad", "ss_abs_roll_rad", "ss_abs_pitch_rad")
-    if trace.status != "ok" or len(trace.t) == 0:
+    if trace.status == "diverged" or len(trace.t) == 0:
         return {k: math.nan for k in (*keys, "at_limit_fraction", "at_limit_fraction_run")}
     sel = trace.t >= trace.t[-1] - window
     pos_err = trace.state[sel, :3] - trace.reference[sel, :3]
@@ -58,7 +58,7 @@ def steady_stats(
 def tilt_stats(trace: _Run, window: tuple[float, float]) -> dict[str, float]:
     """Mean |roll| and |pitch| (rad) over ``window`` (nan when the run does not cover it)."""
     sel = (trace.t >= window[0]) & (trace.t < window[1])
-    if trace.status != "ok" or not np.any(sel):
+    if trace.status == "diverged" or not np.any(sel):
         return {"tilt_abs_roll_rad": math.nan, "tilt_abs_pitch_rad": math.nan}
     return {
         "tilt_abs_roll_rad": float(np.mean(np.abs(trace.euler[sel, 0]))),

@@ -55,7 +55,7 @@ def _base(controller: str, omega: float = 0.2) -> SimConfig:
 
 def _E(cfg: SimConfig) -> tuple[float, float]:
     r = simulate(load_helicopter("paper"), cfg)
-    if r.status.value != "ok":
+    if r.status.value == "diverged":
         return float("nan"), float("nan")
     return r.metrics["E_position_m"], r.metrics["E_yaw_rad"]
 

@@ -32,7 +32,7 @@ def rows_of(results: dict[Job, tuple[Trace, dict]]) -> list[dict[str, Any]]:
                 "saturated": job.saturated,
                 "rotor": job.rotor,
                 "status": trace.status,
-                "reason": trace.reason if trace.status != "ok" else "",
+                "reason": trace.reason if trace.status == "diverged" else "",
                 "time": trace.t_end,
                 "E_position_m": entry["E_position_m"],
                 "E_yaw_rad": entry["E_yaw_rad"],
@@ -87,7 +87,9 @@ def tables_md(rows: Sequence[dict], rotors: Sequence[str]) -> str:
         for r in rows:
             if r["rotor"] != rotor:
                 continue
-            status = r["status"] if r["status"] == "ok" else f"diverged at {fmt(r['time'], 2)} s"
+            status = (
+                r["status"] if r["status"] != "diverged" else f"diverged at {fmt(r['time'], 2)} s"
+            )
             lines.append(
                 f"| {r['experiment']} | {r['controller']} | {'yes' if r['saturated'] else 'no'} "
                 f"| {status} | {fmt(r['E_position_m'])} | {fmt(r['E_yaw_rad'])} "

@@ -31,7 +31,7 @@ from heliafc.experiments.scenario.defaults import (
 from heliafc.model import disturbance
 from heliafc.model.disturbance import MAX_GUST_SAMPLES, gust_step
 from heliafc.sim import config
-from heliafc.sim.kernel import POSITION_LIMIT
+from heliafc.sim.kernel_layout import POSITION_LIMIT
 from heliafc.sim.reference import AXES
 from heliafc.support.validation import OneOf, Table, choices, described, problem, show
 

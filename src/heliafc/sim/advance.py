@@ -1,0 +1,345 @@
+"""The plant side of the compiled loop: one RK4 step with the inputs held, metrics (72),
+recording, the envelope checks, the measured accelerations.
+
+:func:`advance_held` (the plant over a stretch of steps with the inputs held)
+is the one compiled plant advance: the kernel's sampled loop uses the same
+step, and controllers written in Python and the gymnasium environment call
+it between their samples.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from heliafc._jit import jit, jit_inline
+from heliafc.control.feedback_linearization import wrap_angle
+from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO, X_QUAT
+from heliafc.model.plant import plant_rhs
+from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
+from heliafc.sim.kernel_layout import (
+    ATTITUDE_LIMIT,
+    C_ACC,
+    C_REF,
+    C_T,
+    C_U,
+    C_X,
+    M_COUNT,
+    M_E_POS,
+    M_E_YAW,
+    M_FINAL_POS,
+    M_FINAL_YAW,
+    M_HEADING_LOST_T,
+    M_MAX_HEADING,
+    M_MAX_PITCH,
+    M_MAX_ROLL,
+    M_UMAX,
+    M_UMIN,
+    M_YAW_PREV,
+    M_YAW_UNWRAPPED,
+    O_PLANT,
+    O_RECORD,
+    O_ROTOR,
+    POSITION_LIMIT,
+    ST_ATTITUDE,
+    ST_NONFINITE,
+    ST_OK,
+    ST_POSITION,
+)
+from heliafc.sim.reference import reference_at
+
+__all__ = [
+    "advance_held",
+    "check_state",
+    "finish_metrics",
+    "init_metrics",
+    "measure",
+    "normalize_quat",
+    "plant_step",
+    "record_final",
+    "record_step",
+    "saturate_inputs",
+]
+
+
+@jit
+def saturate_inputs(P: np.ndarray, saturate: bool, u_cmd: np.ndarray, u: np.ndarray) -> None:
+    for i in range(4):
+        v = u_cmd[i]
+        if saturate:
+            v = min(max(v, P[P_LIM_LO + i]), P[P_LIM_HI + i])  # Eq. (75)
+        u[i] = v
+
+
+@jit
+def init_metrics(metrics: np.ndarray) -> None:
+    """Reset ``metrics`` before the first step."""
+    metrics[:] = 0.0
+    for i in range(4):
+        metrics[M_UMIN + i] = math.inf
+        metrics[M_UMAX + i] = -math.inf
+    metrics[M_HEADING_LOST_T] = -1.0
+
+
+@jit
+def _update_metrics(
+    t: float, x: np.ndarray, ref: np.ndarray, R: np.ndarray, u: np.ndarray, metrics: np.ndarray
+) -> None:
+    phi, theta, psi = euler_from_rot(R)
+    ep = math.sqrt((x[0] - ref[0]) ** 2 + (x[1] - ref[1]) ** 2 + (x[2] - ref[2]) ** 2)
+    e_yaw = wrap_angle(psi - ref[3])
+    ey = abs(e_yaw)
+    if metrics[M_COUNT] == 0.0:
+        unwrapped = e_yaw
+    else:
+        unwrapped = metrics[M_YAW_UNWRAPPED] + wrap_angle(e_yaw - metrics[M_YAW_PREV])
+    metrics[M_YAW_UNWRAPPED] = unwrapped
+    metrics[M_YAW_PREV] = e_yaw
+    metrics[M_MAX_HEADING] = max(metrics[M_MAX_HEADING], abs(unwrapped))
+    if abs(unwrapped) > math.pi and metrics[M_HEADING_LOST_T] < 0.0:
+        metrics[M_HEADING_LOST_T] = t
+    metrics[M_E_POS] += ep  # Eq. (72), summed; divided by the count at the end
+    metrics[M_E_YAW] += ey
+    metrics[M_COUNT] += 1.0
+    metrics[M_MAX_ROLL] = max(metrics[M_MAX_ROLL], abs(phi))
+    metrics[M_MAX_PITCH] = max(metrics[M_MAX_PITCH], abs(theta))
+    for i in range(4):
+        metrics[M_UMIN + i] = min(metrics[M_UMIN + i], u[i])
+        metrics[M_UMAX + i] = max(metrics[M_UMAX + i], u[i])
+    metrics[M_FINAL_POS] = ep
+    metrics[M_FINAL_YAW] = ey
+
+
+@jit
+def finish_metrics(metrics: np.ndarray) -> None:
+    """Turn the sums of Eq. (72) into means."""
+    if metrics[M_COUNT] > 0:
+        metrics[M_E_POS] /= metrics[M_COUNT]
+        metrics[M_E_YAW] /= metrics[M_COUNT]
+
+
+@jit_inline
+def record_step(
+    k: int,
+    t: float,
+    X: np.ndarray,
+    u: np.ndarray,
+    acc_meas: np.ndarray,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
+    record_every: int,
+    out: np.ndarray,
+    metrics: np.ndarray,
+    n_rec: int,
+    R: np.ndarray,
+    ref: np.ndarray,
+) -> int:
+    """Metrics at step ``k`` and, every ``record_every`` steps, one row of ``out``."""
+    quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
+    reference_at(ref0, ref_sines, t, ref)
+    _update_metrics(t, X, ref, R, u, metrics)
+    if record_every > 0 and k % record_every == 0:
+        out[n_rec, C_T] = t
+        for i in range(N_STATE):
+            out[n_rec, C_X + i] = X[i]
+        for i in range(4):
+            out[n_rec, C_U + i] = u[i]
+        for i in range(6):
+            out[n_rec, C_ACC + i] = acc_meas[i]
+        for i in range(3):
+            out[n_rec, C_REF + i] = ref[i]
+        out[n_rec, C_REF + 3] = wrap_angle(ref[3])
+        n_rec += 1
+    return n_rec
+
+
+@jit
+def check_state(x: np.ndarray, R: np.ndarray) -> int:
+    for i in range(N_STATE):
+        if not math.isfinite(x[i]):
+            return ST_NONFINITE
+    if abs(x[0]) > POSITION_LIMIT or abs(x[1]) > POSITION_LIMIT or abs(x[2]) > POSITION_LIMIT:
+        return ST_POSITION
+    quat_to_rot(x[X_QUAT : X_QUAT + 4], R)
+    phi, theta, _ = euler_from_rot(R)
+    if abs(phi) >= ATTITUDE_LIMIT or abs(theta) >= ATTITUDE_LIMIT:
+        return ST_ATTITUDE
+    return ST_OK
+
+
+@jit
+def normalize_quat(x: np.ndarray) -> None:
+    n = math.sqrt(x[6] ** 2 + x[7] ** 2 + x[8] ** 2 + x[9] ** 2)
+    if n > 0.0:
+        for i in range(6, 10):
+            x[i] /= n
+
+
+@jit_inline
+def plant_step(
+    P: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    dt: float,
+    t: float,
+    X: np.ndarray,
+    u: np.ndarray,
+    dist: np.ndarray,
+    ks: np.ndarray,
+    Xs: np.ndarray,
+    wp: np.ndarray,
+    R: np.ndarray,
+    acc: np.ndarray,
+) -> int:
+    """One RK4 step of the plant from ``t`` with ``u`` held; the exit code of the new state.
+
+    Stage j at t + c_j dt from X + c_j dt k_{j-1}.
+    """
+    plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, ks[0], acc)
+    for j in range(1, 4):
+        c = 1.0 if j == 3 else 0.5
+        for i in range(N_STATE):
+            Xs[i] = X[i] + c * dt * ks[j - 1, i]
+        plant_rhs(t + c * dt, Xs, u, P, plant_kind, rotor_kind, dist, wp, R, ks[j], acc)
+    for i in range(N_STATE):
+        X[i] += dt / 6.0 * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
+    normalize_quat(X)
+    return check_state(X, R)
+
+
+@jit
+def _advance(
+    P: np.ndarray,
+    opts: np.ndarray,
+    dt: float,
+    k0: int,
+    k1: int,
+    X: np.ndarray,
+    u: np.ndarray,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
+    dist: np.ndarray,
+    acc_meas: np.ndarray,
+    out: np.ndarray,
+    metrics: np.ndarray,
+    n_rec: int,
+    ks: np.ndarray,
+    Xs: np.ndarray,
+    wp: np.ndarray,
+    R: np.ndarray,
+    acc: np.ndarray,
+    ref: np.ndarray,
+) -> tuple[int, int, float]:
+    """Steps ``k0`` .. ``k1 - 1`` of the plant with ``u`` held: metrics and recording at
+    each step's start, then one RK4 step. Returns (status, rows recorded, time reached)."""
+    plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
+    for k in range(k0, k1):
+        t = k * dt
+        n_rec = record_step(
+            k, t, X, u, acc_meas, ref0, ref_sines, record_every, out, metrics, n_rec, R, ref
+        )
+        status = plant_step(P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, R, acc)
+        if status != ST_OK:
+            return status, n_rec, (k + 1) * dt
+    return ST_OK, n_rec, k1 * dt
+
+
+@jit_inline
+def measure(
+    P: np.ndarray,
+    opts: np.ndarray,
+    t: float,
+    X: np.ndarray,
+    u: np.ndarray,
+    dist: np.ndarray,
+    noise_row: np.ndarray,
+    acc_meas: np.ndarray,
+    R: np.ndarray,
+    xdot: np.ndarray,
+    wp: np.ndarray,
+) -> tuple[float, float, float]:
+    """Measured accelerations at ``t`` with the inputs ``u`` (plant right-hand side plus
+    the noise row) into ``acc_meas``; ``R`` and the returned ZYX Euler angles of the state."""
+    plant_rhs(t, X, u, P, opts[O_PLANT], opts[O_ROTOR], dist, wp, R, xdot, acc_meas)
+    for i in range(6):
+        acc_meas[i] += noise_row[i]
+    return euler_from_rot(R)
+
+
+@jit
+def advance_held(
+    P: np.ndarray,
+    opts: np.ndarray,
+    dt: float,
+    k0: int,
+    k1: int,
+    X: np.ndarray,
+    u: np.ndarray,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
+    dist: np.ndarray,
+    acc_meas: np.ndarray,
+    out: np.ndarray,
+    metrics: np.ndarray,
+    n_rec: int,
+) -> tuple[int, int, float]:
+    """The plant over steps ``k0`` .. ``k1 - 1`` with the inputs ``u`` held (entry point
+    for controllers outside the kernel: Python controllers, the gymnasium environment)."""
+    ks = np.zeros((4, N_STATE))
+    return _advance(
+        P,
+        opts,
+        dt,
+        k0,
+        k1,
+        X,
+        u,
+        ref0,
+        ref_sines,
+        dist,
+        acc_meas,
+        out,
+        metrics,
+        n_rec,
+        ks,
+        np.zeros(N_STATE),
+        np.zeros(9),
+        np.zeros((3, 3)),
+        np.zeros(6),
+        np.zeros(18),
+    )
+
+
+@jit
+def record_final(
+    k: int,
+    dt: float,
+    X: np.ndarray,
+    u: np.ndarray,
+    acc_meas: np.ndarray,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
+    record_every: int,
+    out: np.ndarray,
+    metrics: np.ndarray,
+    n_rec: int,
+) -> int:
+    """Metrics and recording at the last step ``k`` of a completed run; the means of (72)."""
+    n_rec = record_step(
+        k,
+        k * dt,
+        X,
+        u,
+        acc_meas,
+        ref0,
+        ref_sines,
+        record_every,
+        out,
+        metrics,
+        n_rec,
+        np.zeros((3, 3)),
+        np.zeros(18),
+    )
+    finish_metrics(metrics)
+    return n_rec
