@@ -73,3 +73,12 @@ def test_control_derivatives_have_the_design_models_signs(rotor: str) -> None:
         for j in range(4):
             if abs(Jt[i, j]) > 0.05 * abs(Jt[i]).max() and abs(Jd[i, j]) > 0.05 * abs(Jd[i]).max():
                 assert np.sign(Jt[i, j]) == np.sign(Jd[i, j]), (rotor, i, j, Jt, Jd)
+
+
+def test_a_failed_trim_says_so() -> None:
+    """A rotor turning at 3 rad/s cannot hold 9.5 kg: the solver's 'trim' needs a collective
+    of about 100 rad, which hover_trim refuses instead of returning."""
+    from heliafc.model.trim import TrimError
+
+    with pytest.raises(TrimError, match="no hover trim of the bemt rotor model"):
+        hover_trim(load_helicopter("paper").replace(main_Omega=3.0), "full", "bemt")

@@ -161,10 +161,14 @@ def hover_trim(h: Helicopter, plant: str = "full", rotor: str = "bemt", psi: flo
     sol = root(lambda z: _hover_residual(P, code, z, psi), z0, method="hybr", tol=1e-14)
     z = sol.x
     r = _hover_residual(P, code, z, psi)
-    if not sol.success or not np.all(np.abs(r) <= TRIM_TOLERANCE * mg):
+    # The residual decides (with tol=1e-14 the solver may report no further progress at a
+    # solution); a "trim" with an input or angle beyond 90 degrees is no hover trim either.
+    if not np.all(np.abs(r) <= TRIM_TOLERANCE * mg) or not np.all(np.abs(z) < np.pi / 2):
+        reason = " ".join(str(sol.message).split())
         raise TrimError(
-            f"hover trim of the {rotor} rotor model failed: {sol.message.strip()} "
-            f"(largest residual {float(np.max(np.abs(r))):.3g} N or N m)"
+            f"no hover trim of the {rotor} rotor model: largest residual "
+            f"{float(np.max(np.abs(r))):.3g} N or N m, inputs and angles {np.round(z, 3).tolist()} rad "
+            f"(solver: {reason})"
         )
     zu = np.ascontiguousarray(z[:4])
     TM, QM, TT, QT = rotor_loads(P, code, zu, np.zeros(3), np.zeros(3))

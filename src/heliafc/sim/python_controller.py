@@ -6,7 +6,9 @@ A Python controller is any object with two methods::
     update(t, m) -> 4 inputs (a1s, b1s, theta_M, theta_T), rad
 
 ``m`` is a :class:`Measurement`; its arrays are views of the loop's own
-buffers, valid during the call (copy what you keep). The loop runs at the
+buffers, valid during the call (copy what you keep). Before the first sample
+the plant holds ``setup.hover_inputs``, or the controller's attribute
+``initial_inputs`` (4, rad) when it has one after ``reset``. The loop runs at the
 scenario's control rate: measure (plant right-hand side at the held inputs
 plus the scenario's noise), ``update``, limits (75) when the scenario
 saturates, then :func:`heliafc.sim.advance.advance_held` over one period.
@@ -114,6 +116,7 @@ class BuiltinController:
         data = self.spec.build(setup)
         self.cp, self.xc = data.params, data.state.copy()
         self.h = float(setup.control_period or 0.0)
+        self.initial_inputs = data.initial_inputs.copy()
         self.u_applied = data.initial_inputs.copy()
         self.saturate = setup.config.saturate
         lim = setup.helicopter.limits  # the plant applies its own limits (75)
@@ -162,7 +165,9 @@ def simulate_python(
     setup = run.setup()
     controller.reset(setup)
     X = run.x0.copy()
-    u = setup.hover_inputs.copy()
+    u = np.array(getattr(controller, "initial_inputs", setup.hover_inputs), dtype=float)
+    if u.shape != (4,) or not np.all(np.isfinite(u)):
+        raise ValueError("controller.initial_inputs must be four finite numbers (rad)")
     acc, R, xdot, wp, ref = (
         np.zeros(6),
         np.zeros((3, 3)),
@@ -181,7 +186,11 @@ def simulate_python(
         m.euler[:] = A.measure(run.P, run.opts, t, X, u, run.dist, noise_row, acc, R, xdot, wp)
         reference_at(run.ref0, run.ref_sines, t, ref)
         m.t = t
-        u_cmd = np.asarray(controller.update(t, m), dtype=float)
+        out = controller.update(t, m)  # the controller's own exceptions propagate
+        try:
+            u_cmd = np.asarray(out, dtype=float)
+        except (TypeError, ValueError):  # not numbers: a malformed output
+            u_cmd = np.full(1, np.nan)
         if u_cmd.shape != (4,) or not np.all(np.isfinite(u_cmd)):
             status = int(ExitReason.CONTROLLER_ERROR)
             break
