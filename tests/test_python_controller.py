@@ -144,3 +144,15 @@ def test_heading_lost_against_the_unwrapped_recorded_heading() -> None:
     ok = simulate(H, SimConfig(controller="afc_hinf", rotor="bemt", duration=8.0))
     assert ok.status is Status.OK and ok.metrics["heading_lost_time_s"] is None
     assert r.summary()["status"] == "heading_lost"
+
+
+def test_the_example_of_docs_controllers_runs() -> None:
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "docs" / "controllers.md").read_text()
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    namespace: dict[str, Any] = {}
+    exec(
+        compile(code.replace("duration=10.0", "duration=0.5"), "controllers.md", "exec"), namespace
+    )
+    assert namespace["result"].exit is ExitReason.COMPLETED

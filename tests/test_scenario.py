@@ -501,7 +501,7 @@ def test_noise_rate_field_reaches_the_simulation(tmp_path: Path) -> None:
 def test_run_size_limits_are_those_of_the_simulation() -> None:
     """The largest run a scenario accepts is one that simulate.steps() accepts, and one
     step or one row more is refused by both (the two checks cannot drift apart)."""
-    from heliafc.sim.kernel import POSITION_LIMIT
+    from heliafc.sim.kernel_layout import POSITION_LIMIT
     from heliafc.sim.simulate import MAX_RECORDED_ROWS, MAX_STEPS, steps
 
     dt = 0.001
@@ -818,3 +818,21 @@ def load_scenario_text(text: str) -> Scenario:
     from heliafc.params import read_toml
 
     return parse_scenario(read_toml(text, "doc.toml"), "doc.toml")
+
+
+def test_tunings_field(tmp_path: Path) -> None:
+    (tmp_path / "mine.toml").write_text("kp = 2.0\n")
+    path = tmp_path / "s.toml"
+    path.write_text(
+        'duration = 1.0\n[controllers]\nnames = ["hinf"]\ntunings = { hinf = "mine.toml" }\n'
+    )
+    sc = load_scenario(path)
+    assert sc.tunings == (("hinf", str((tmp_path / "mine.toml").resolve())),)
+    assert sc.sim_config("hinf").tunings == sc.tunings
+    assert sc.replace(seed=2).tunings == sc.tunings  # survives the to_dict round trip
+    path.write_text('duration = 1.0\n[controllers]\ntunings = { nope = "mine.toml" }\n')
+    with pytest.raises(ScenarioError, match="controllers.tunings.nope"):
+        load_scenario(path)
+    path.write_text('duration = 1.0\n[controllers]\ntunings = { hinf = "missing.toml" }\n')
+    with pytest.raises(ScenarioError, match="controllers.tunings.hinf.*missing.toml"):
+        load_scenario(path)

@@ -61,6 +61,7 @@ class Scenario:
     gains: str = SIM.gains
     design: str = SIMULATED
     afc_cutoffs: tuple[float, float, float] = SIM.afc_cutoffs
+    tunings: tuple[tuple[str, str], ...] = SIM.tunings
     disturbances: tuple[DisturbanceSpec, ...] = ()
     source: str = "<scenario>"
 
@@ -91,6 +92,7 @@ class Scenario:
             gains=self.gains,
             afc_cutoffs=self.afc_cutoffs,
             record_every=self.record_every,
+            tunings=self.tunings,
         )
 
     def load_helicopter(self) -> Helicopter:
@@ -155,6 +157,7 @@ class Scenario:
                 "gains": self.gains,
                 "design": self.design,
                 "afc_cutoffs": list(self.afc_cutoffs),
+                "tunings": dict(self.tunings),
             },
             "disturbances": [_disturbance_dict(d) for d in self.disturbances],
         }

@@ -123,6 +123,9 @@ def parse_scenario(data: dict[str, Any], src: str, base_dir: Path | None = None)
         gains=_gains(ctrl.gains, base_dir, src),
         design=design,
         afc_cutoffs=_vector(ctrl.afc_cutoffs),
+        tunings=tuple(
+            (name, _tuning(path, base_dir, src, name)) for name, path in ctrl.tunings.items()
+        ),
         disturbances=tuple(_disturbance(d) for d in f.disturbances),
         source=src,
     )
@@ -143,6 +146,22 @@ def _helicopter(name: str, base_dir: Path | None, src: str, key: str) -> str:
     except ParameterError as exc:
         raise ScenarioError(f"{src}: field '{key}': {one_line(str(exc))}") from None
     return source
+
+
+def _tuning(path: str, base_dir: Path | None, src: str, name: str) -> str:
+    """The resolved path of a tuning file, after checking that it is readable TOML."""
+    import tomllib
+
+    resolved = _resolve(path, base_dir)
+    try:
+        with open(resolved, "rb") as fh:
+            tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else f"not valid TOML ({exc})"
+        raise ScenarioError(
+            f"{src}: field 'controllers.tunings.{name}': {resolved}: {why}"
+        ) from None
+    return resolved
 
 
 def _gains(gains: str, base_dir: Path | None, src: str) -> str:

@@ -226,6 +226,12 @@ class Controllers(Table):
         "rad/s",
         **_Vector,
     )
+    tunings: dict[Annotated[str, OneOf(lambda: config.CONTROLLERS)], str] = described(
+        {},
+        "tuning files (TOML) of baselines replacing their shipped defaults, by controller "
+        "name, paths relative to the scenario file (docs/baselines.md)",
+        "-",
+    )
 
 
 class Disturbance(Table):
