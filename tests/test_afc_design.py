@@ -9,14 +9,8 @@ from scipy.integrate import solve_ivp
 from scipy.signal import cont2discrete
 
 from heliafc.control import gains
-from heliafc.control.afc import (
-    AfcSystem,
-    Prefilter,
-    build_afc,
-    discretize,
-    paper_afc_position,
-    paper_afc_yaw,
-)
+from heliafc.control.afc import AfcSystem, Prefilter, build_afc, discretize
+from heliafc.control.gains import paper_afc_position, paper_afc_yaw
 from heliafc.control.hinf import Channel, closed_loop, position_channel, synthesize, yaw_channel
 
 S_POINTS = np.array([0.0, 0.3j, 1.0j, 2.5j, 10.0j, 40.0j, 0.5 + 2.0j])

@@ -40,8 +40,6 @@ __all__ = [
     "Prefilter",
     "build_afc",
     "discretize",
-    "paper_afc_position",
-    "paper_afc_yaw",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -288,33 +286,3 @@ def discretize(afc: AfcSystem, h: float) -> tuple[FloatArray, FloatArray]:
     M[:nz, nz:] = afc.Bz
     E = sla.expm(M * h)
     return np.ascontiguousarray(E[:nz, :nz]), np.ascontiguousarray(E[:nz, nz:])
-
-
-def paper_afc_position(K: npt.ArrayLike | None = None) -> AfcSystem:
-    """Position AFC of Eq. (68) (paper gain K1 unless K is given).
-
-    References
-    ----------
-    Eq. (66), (68).
-    """
-    import heliafc.control.gains as gains
-    from heliafc.control.hinf import position_channel
-
-    K_ = gains.PAPER_K1 if K is None else K
-    return build_afc(position_channel(), K_, gains.POSITION_PREFILTERS)
-
-
-def paper_afc_yaw(K: npt.ArrayLike | None = None) -> AfcSystem:
-    """Yaw AFC with the prefilter designed by (63)-(64), not Eq. (69) as printed.
-
-    Why: docs/control.md, "Yaw prefilter, Eq. (69)".
-
-    References
-    ----------
-    Eq. (63), (64), (67), (69).
-    """
-    import heliafc.control.gains as gains
-    from heliafc.control.hinf import yaw_channel
-
-    K_ = gains.PAPER_K2 if K is None else K
-    return build_afc(yaw_channel(), K_, gains.YAW_PREFILTERS)

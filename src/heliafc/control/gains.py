@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from heliafc.control.afc import Prefilter
+from heliafc.control.afc import AfcSystem, Prefilter, build_afc
 
 __all__ = [
     "GainFileError",
@@ -45,6 +45,8 @@ __all__ = [
     "chain_gain",
     "expand_axis_gain",
     "load_gains",
+    "paper_afc_position",
+    "paper_afc_yaw",
     "paper_gains",
     "save_gains",
     "summary_report",
@@ -82,6 +84,34 @@ POSITION_PREFILTERS: tuple[Prefilter, ...] = (
 YAW_PREFILTERS: tuple[Prefilter, ...] = (Prefilter((10.0,), -10.0),)  # Eq. (63)-(64)
 #: Eq. (69) as printed, xi' = -xi - 10 Delta3 (with v~2 = +xi its DC residual is -9).
 PRINTED_EQ69_PREFILTER: Prefilter = Prefilter((1.0,), -10.0)  # Eq. (69), printed
+
+
+def paper_afc_position(K: npt.ArrayLike | None = None) -> AfcSystem:
+    """Position AFC of Eq. (68) (paper gain K1 unless K is given).
+
+    References
+    ----------
+    Eq. (66), (68).
+    """
+    from heliafc.control.hinf import position_channel
+
+    K_ = PAPER_K1 if K is None else K
+    return build_afc(position_channel(), K_, POSITION_PREFILTERS)
+
+
+def paper_afc_yaw(K: npt.ArrayLike | None = None) -> AfcSystem:
+    """Yaw AFC with the prefilter designed by (63)-(64), not Eq. (69) as printed.
+
+    Why: docs/control.md, "Yaw prefilter, Eq. (69)".
+
+    References
+    ----------
+    Eq. (63), (64), (67), (69).
+    """
+    from heliafc.control.hinf import yaw_channel
+
+    K_ = PAPER_K2 if K is None else K
+    return build_afc(yaw_channel(), K_, YAW_PREFILTERS)
 
 
 class GainFileError(ValueError):
