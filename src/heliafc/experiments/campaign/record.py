@@ -13,6 +13,7 @@ wall time and the summary table. The 1000-run campaign takes minutes.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -76,9 +77,24 @@ def _g(x: float | None) -> str:
     return "-" if x is None else f"{x:.4g}"
 
 
-def render(spec: Recorded, cs: CampaignSummary, workers: int, duration: float) -> str:
-    """The block of one campaign: stamp line, command, wall time, summary table."""
+def render(
+    spec: Recorded,
+    cs: CampaignSummary,
+    workers: int,
+    duration: float,
+    load: tuple[float, float] | None = None,
+) -> str:
+    """The block of one campaign: stamp line, command, wall time, summary table.
+
+    ``load``: the machine's 1-minute load average before and after the campaign, which
+    tells whether other processes shared the cores while it was timed.
+    """
     controllers = cs.summary["controllers"]
+    loaded = (
+        ""
+        if load is None
+        else f" (1-minute load average {load[0]:.2f} before, {load[1]:.2f} after)"
+    )
     lines = [
         stamp_line(COMMAND),
         "",
@@ -86,7 +102,7 @@ def render(spec: Recorded, cs: CampaignSummary, workers: int, duration: float) -
         "",
         f"{cs.runs} runs of the {duration:g} s scenario with {len(controllers)} controllers "
         f"({cs.runs * len(controllers)} simulations) on {workers} worker processes: "
-        f"**{cs.elapsed:.0f} s** wall.",
+        f"**{cs.elapsed:.0f} s** wall{loaded}.",
         "",
         "| controller | ok | diverged | failed | E_position mean | median | p95 | max "
         "| E_yaw mean | p95 |",
@@ -116,6 +132,7 @@ def record(
     for spec in campaigns:
         print(f"{spec.command()} ...", file=sys.stderr, flush=True)
         scenario = as_scenario(spec.scenario)
+        before = os.getloadavg()[0]
         with tempfile.TemporaryDirectory(prefix="heliafc-montecarlo-") as tmp:
             cs = run_campaign(
                 scenario,
@@ -127,7 +144,9 @@ def record(
                 progress=False,
                 run_fn=run_fn,
             )
-        update_block(doc, spec.block, render(spec, cs, n_workers, float(scenario.duration)))
+        load = (before, os.getloadavg()[0])
+        block = render(spec, cs, n_workers, float(scenario.duration), load)
+        update_block(doc, spec.block, block)
         print(f"  {cs.elapsed:.1f} s -> block {spec.block} of {doc}", file=sys.stderr)
 
 
