@@ -1,9 +1,10 @@
 """Imports go one way: support, params -> model -> control -> sim -> experiments -> cli.
 
-Parses every module of the package (imports at module level and inside functions;
-imports under ``if TYPE_CHECKING:`` are annotations only and not counted) and checks
-that no module imports a later layer, and that modules import each other without
-cycles.
+Parses every module of the package and checks that no module imports a later layer
+(imports at module level and inside functions; those under ``if TYPE_CHECKING:`` are
+annotations only and not counted), and that module-level imports have no cycles (an
+import inside a function, run when called, may reach back into its own package, as
+``Scenario.replace`` does to validate the changed scenario with the loader).
 """
 
 from __future__ import annotations
@@ -29,12 +30,14 @@ def _modules() -> dict[str, Path]:
     return out
 
 
-def _imports(path: Path) -> set[str]:
+def _imports(path: Path, module_level: bool = False) -> set[str]:
     tree = ast.parse(path.read_text())
     skip: set[int] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
             skip |= {id(n) for stmt in node.body for n in ast.walk(stmt)}
+        if module_level and isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            skip |= {id(n) for n in ast.walk(node)}
     names = set()
     for node in ast.walk(tree):
         if id(node) in skip:
@@ -69,7 +72,7 @@ def test_imports_go_one_way() -> None:
 def test_no_import_cycles_between_modules() -> None:
     modules = _modules()
     graph = {
-        name: {m for m in _imports(path) if m in modules and m != name and name != "heliafc"}
+        name: {m for m in _imports(path, module_level=True) if m in modules and m != name}
         for name, path in modules.items()
     }
     # a package's __init__ re-exporting its modules is not a cycle with them
@@ -82,7 +85,9 @@ def test_no_import_cycles_between_modules() -> None:
         state[node] = 1
         for nxt in sorted(graph[node]):
             if state.get(nxt) == 1:
-                cycle.extend(stack[stack.index(nxt) :] + [node, nxt] if nxt in stack else [node, nxt])
+                cycle.extend(
+                    stack[stack.index(nxt) :] + [node, nxt] if nxt in stack else [node, nxt]
+                )
                 return True
             if state.get(nxt) is None and visit(nxt, [*stack, node]):
                 return True

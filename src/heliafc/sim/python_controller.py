@@ -32,7 +32,7 @@ from heliafc.sim.config import SimConfig
 from heliafc.sim.kernel_layout import O_RECORD
 from heliafc.sim.reference import reference_at
 from heliafc.sim.result import Result, make_result
-from heliafc.sim.simulate import RunInputs
+from heliafc.sim.run_inputs import RunInputs
 from heliafc.sim.status import ExitReason
 
 __all__ = ["BuiltinController", "Measurement", "PythonController", "simulate_python"]

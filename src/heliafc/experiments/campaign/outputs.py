@@ -1,4 +1,4 @@
-"""The outputs of a campaign, rebuilt from its run files: table, summary, envelope, figures.
+"""The outputs of a campaign, rebuilt from its run files: table, summary, envelope.
 
 ``runs.csv`` holds one row per run sorted by run id, floats as Python's
 shortest round-trip ``repr``; it depends only on the run files, so a resumed
@@ -191,17 +191,20 @@ def envelope(
 
 
 def finalize(
-    out: Path, plan: Plan, manifest: dict[str, Any], figures: bool
-) -> tuple[dict[str, Any], dict[str, Path]]:
-    """Write every output of the campaign in ``out`` from its run files.
+    out: Path, plan: Plan, manifest: dict[str, Any]
+) -> tuple[dict[str, Any], dict[str, Path], list[dict[str, Any]], dict[str, Any] | None]:
+    """Write the tables of the campaign in ``out`` from its run files.
 
     Returns
     -------
     summary : dict
         The content of ``summary.json``.
     files : dict
-        Output name (``csv``, ``parquet``, ``summary``, ``envelope_data``,
-        ``boxplot``, ``envelope``) -> path.
+        Output name (``csv``, ``parquet``, ``summary``, ``envelope_data``) -> path.
+    records : list of dict
+        The run records, by run id (what the figures draw).
+    envelope : dict or None
+        The error envelope arrays (None when no run was traced).
     """
     runs = int(manifest["runs"])
     by_id = load_records(out, runs)
@@ -228,8 +231,4 @@ def finalize(
             np.savez_compressed(fh, **arrays)
 
         atomic_write(files["envelope_data"], save, binary=True)
-    if figures:
-        from heliafc.experiments.campaign.figures import draw_figures
-
-        files.update(draw_figures(out, records, controllers, env))
-    return summary, files
+    return summary, files, records, env

@@ -275,7 +275,11 @@ def run_campaign(
     finally:
         if client is not None:
             client.close()
-    summary, files = finalize(out, plan, manifest, figures)
+    summary, files, records, env = finalize(out, plan, manifest)
+    if figures:
+        from heliafc.experiments.campaign.figures import draw_figures
+
+        files.update(draw_figures(out, records, [c for c, _ in plan.configs], env))
     return CampaignSummary(
         out_dir=out,
         runs=int(runs),
