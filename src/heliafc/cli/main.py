@@ -1,6 +1,6 @@
 """The ``heliafc`` command: parse, call, print.
 
-Subcommands: ``run``, ``reproduce``, ``synth``, ``montecarlo``, ``bench``.
+Subcommands: ``run``, ``reproduce``, ``synth``, ``montecarlo``, ``bench``, ``compare``.
 Bad input (an invalid scenario or helicopter file, a bad option) ends with a
 one-line message on stderr and exit code 2, never a traceback.
 """
@@ -235,6 +235,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return main_bench(args)
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from heliafc.experiments.compare.cli import main_compare
+
+    return main_compare(args)
+
+
 def _external_arguments(parser: argparse.ArgumentParser, module: str, hook: str) -> None:
     """Let the module that implements a subcommand add its own options.
 
@@ -352,6 +358,18 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
         add_arguments(p)
     p.set_defaults(handler=_cmd_bench)
+
+    p = sub.add_parser(
+        "compare",
+        help="every controller on every scenario over seeds, with confidence intervals",
+        description="Run every controller on every scenario over --seeds seeds and write "
+        "compare.json, compare.md, compare.png and manifest.json into --out.",
+    )
+    if command == "compare":
+        from heliafc.experiments.compare.cli import add_compare_arguments
+
+        add_compare_arguments(p)
+    p.set_defaults(handler=_cmd_compare)
     return parser
 
 
