@@ -135,7 +135,7 @@ def test_outputs_and_draws(reference: Path, scenario: Any) -> None:
     summary = json.loads((reference / "summary.json").read_text())
     for ctrl in scenario.controllers:
         entry = summary["controllers"][ctrl]
-        assert entry["counts"] == {"ok": RUNS, "diverged": 0, "failed": 0}
+        assert entry["counts"] == {"ok": RUNS, "heading_lost": 0, "diverged": 0, "failed": 0}
         e = np.array([float(r[f"{ctrl}.E_position_m"]) for r in rows])
         assert entry["E_position_m"]["mean"] == pytest.approx(e.mean())
         assert entry["E_position_m"]["median"] == pytest.approx(np.median(e))
@@ -290,7 +290,7 @@ def test_divergence_is_counted_and_not_fatal(scenario: Any, tmp_path: Path) -> N
     bad = frozenset({run_seed(7, 2), run_seed(7, 9)})
     cs = _campaign(scenario, tmp_path / "c", workers=2, run_fn=FakeSim(diverge=bad))
     for ctrl in scenario.controllers:
-        assert cs.counts[ctrl] == {"ok": RUNS - 2, "diverged": 2, "failed": 0}
+        assert cs.counts[ctrl] == {"ok": RUNS - 2, "heading_lost": 0, "diverged": 2, "failed": 0}
     rows = _csv(cs.files["csv"])
     assert [r["hinf.status"] for r in rows].count("diverged") == 2
     assert rows[2]["hinf.reason"] == "attitude beyond 90 deg"
@@ -321,7 +321,7 @@ def test_crashing_worker_costs_only_its_runs(
             assert row == want, i
     assert (flags / f"crashed_{run_seed(7, 8)}").exists()
     for ctrl in scenario.controllers:
-        assert cs.counts[ctrl] == {"ok": RUNS - 1, "diverged": 0, "failed": 1}
+        assert cs.counts[ctrl] == {"ok": RUNS - 1, "heading_lost": 0, "diverged": 0, "failed": 1}
 
 
 def test_exception_in_a_run_is_recorded_as_failed(scenario: Any, tmp_path: Path) -> None:

@@ -111,9 +111,9 @@ def test_record_writes_a_stamped_block_with_the_summary(tmp_path: Path) -> None:
     for ctrl, e in cs.summary["controllers"].items():
         row = next(line for line in lines if line.startswith(f"| {ctrl} |"))
         cells = [c.strip() for c in row.strip("|").split("|")]
-        assert cells[1:4] == ["6", "0", "0"]
-        assert float(cells[4]) == pytest.approx(e["E_position_m"]["mean"], rel=1e-3)
-        assert float(cells[7]) == pytest.approx(e["E_position_m"]["max"], rel=1e-3)
+        assert cells[1:5] == ["6", "0", "0", "0"]
+        assert float(cells[5]) == pytest.approx(e["E_position_m"]["mean"], rel=1e-3)
+        assert float(cells[8]) == pytest.approx(e["E_position_m"]["max"], rel=1e-3)
     text = doc.read_text()
     rec.record(doc, [spec], run_fn=FakeSim(), workers=1)  # rewritten in place, not appended
     assert doc.read_text().count("BEGIN GENERATED mc-test") == 1
@@ -136,6 +136,6 @@ def test_doc_blocks_are_generated_by_the_named_command(spec: rec.Recorded) -> No
     assert spec.command() in block
     for ctrl in load_scenario(spec.scenario).controllers:
         row = next(line for line in block.splitlines() if line.startswith(f"| {ctrl} |"))
-        counts = [int(c) for c in row.strip("|").split("|")[1:4]]
+        counts = [int(c) for c in row.strip("|").split("|")[1:5]]
         assert sum(counts) == spec.runs
     assert "make montecarlo-record" in DOC.read_text()

@@ -62,7 +62,7 @@ def add_montecarlo_arguments(parser: argparse.ArgumentParser) -> argparse.Argume
 def _print_summary(cs: CampaignSummary) -> None:
     lines = [
         f"{cs.runs} runs ({cs.new_runs} new) in {cs.elapsed:.1f} s -> {cs.out_dir}",
-        f"{'controller':<12} {'ok':>5} {'div':>5} {'fail':>5} "
+        f"{'controller':<12} {'ok':>5} {'head':>5} {'div':>5} {'fail':>5} "
         f"{'E_pos mean':>11} {'median':>9} {'p95':>9} {'max':>9} {'E_yaw mean':>11} {'p95':>9}",
     ]
 
@@ -72,7 +72,7 @@ def _print_summary(cs: CampaignSummary) -> None:
     for ctrl, e in cs.summary["controllers"].items():
         c, p, y = e["counts"], e["E_position_m"], e["E_yaw_rad"]
         lines.append(
-            f"{ctrl:<12} {c['ok']:>5} {c['diverged']:>5} {c['failed']:>5} "
+            f"{ctrl:<12} {c['ok']:>5} {c['heading_lost']:>5} {c['diverged']:>5} {c['failed']:>5} "
             f"{f(p['mean']):>11} {f(p['median']):>9} {f(p['p95']):>9} {f(p['max']):>9} "
             f"{f(y['mean']):>11} {f(y['p95']):>9}"
         )

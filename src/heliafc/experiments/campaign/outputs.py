@@ -27,7 +27,9 @@ from heliafc.support.files import atomic_write, write_text
 
 __all__ = ["STATUSES", "SUMMARY_METRICS", "envelope", "finalize", "metric", "summarize", "table"]
 
-STATUSES = ("ok", "diverged", "failed")
+STATUSES = ("ok", "heading_lost", "diverged", "failed")
+#: The statuses of a completed run, whose metrics are statistics of the campaign.
+COMPLETED = ("ok", "heading_lost")
 #: Metrics summarised in ``summary.json`` and drawn in ``E_boxplot.png``.
 SUMMARY_METRICS = ("E_position_m", "E_yaw_rad")
 
@@ -116,9 +118,10 @@ def _stats(values: Sequence[float]) -> dict[str, float | None]:
 
 
 def metric(rec: dict[str, Any], ctrl: str, name: str) -> float | None:
-    """Metric ``name`` of controller ``ctrl`` in a run record; ``None`` unless the run is ok."""
+    """Metric ``name`` of controller ``ctrl`` in a run record; ``None`` unless the run
+    completed (``ok`` or ``heading_lost``)."""
     entry = rec["controllers"].get(ctrl, {})
-    if entry.get("status") != "ok":
+    if entry.get("status") not in COMPLETED:
         return None
     v = entry.get("metrics", {}).get(name)
     return float(v) if isinstance(v, int | float) else None

@@ -104,13 +104,13 @@ def render(
         f"({cs.runs * len(controllers)} simulations) on {workers} worker processes: "
         f"**{cs.elapsed:.0f} s** wall{loaded}.",
         "",
-        "| controller | ok | diverged | failed | E_position mean | median | p95 | max "
-        "| E_yaw mean | p95 |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| controller | ok | heading lost | diverged | failed | E_position mean | median | p95 "
+        "| max | E_yaw mean | p95 |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for ctrl, e in controllers.items():
         c, p, y = e["counts"], e["E_position_m"], e["E_yaw_rad"]
-        cells = [ctrl, c["ok"], c["diverged"], c["failed"]]
+        cells = [ctrl, c["ok"], c["heading_lost"], c["diverged"], c["failed"]]
         cells += [_g(p[k]) for k in ("mean", "median", "p95", "max")]
         cells += [_g(y["mean"]), _g(y["p95"])]
         lines.append("| " + " | ".join(str(v) for v in cells) + " |")

@@ -61,7 +61,7 @@ class CampaignSummary:
 
     @property
     def counts(self) -> dict[str, dict[str, int]]:
-        """``{controller: {"ok": n, "diverged": n, "failed": n}}``."""
+        """``{controller: {"ok": n, "heading_lost": n, "diverged": n, "failed": n}}``."""
         return {c: dict(v["counts"]) for c, v in self.summary["controllers"].items()}
 
 
@@ -160,6 +160,7 @@ def _plan(
         seed=int(seed),
         trace_runs=min(trace[0], int(runs)),
         trace_points=trace[1],
+        design=scen.load_design() if hasattr(scen, "load_design") else None,
     )
 
 

@@ -43,7 +43,7 @@ class RunFn(Protocol):
     """What a campaign calls for one controller of one run (``heliafc.sim.simulate``).
 
     The returned object has ``.status`` (an enum with ``.value`` in ``{"ok",
-    "diverged"}``, or that string), ``.reason`` (str), ``.t_end`` (s) and
+    "heading_lost", "diverged"}``, or that string), ``.reason`` (str), ``.t_end`` (s) and
     ``.metrics`` (a dict of floats, possibly nested one level). A function used
     with ``executor="process"`` or ``"dask"`` must be picklable (module level).
     """
@@ -58,7 +58,7 @@ class Plan:
     Attributes
     ----------
     helicopter : Helicopter
-        The nominal helicopter (the controller's design model, the plant before a draw).
+        The nominal helicopter (the plant before a draw).
     configs : tuple of (str, SimConfig)
         Each controller and its configuration (``record_every = 0``).
     vary : tuple of VarySpec
@@ -71,6 +71,9 @@ class Plan:
         Runs ``0 .. trace_runs-1`` record a position-error trace.
     trace_points : int
         Samples of each trace over ``[0, duration]``.
+    design : Helicopter or None
+        The controllers' design model (the scenario's ``[controllers] design``);
+        None: the nominal helicopter.
     """
 
     helicopter: Helicopter
@@ -80,6 +83,7 @@ class Plan:
     seed: int
     trace_runs: int
     trace_points: int
+    design: Helicopter | None = None
 
 
 def _scalar(value: Any) -> Any:
@@ -155,15 +159,17 @@ def crashed_record(plan: Plan, run_id: int, reason: str = CRASH_REASON) -> dict[
 
 
 def _default_run_fn(nominal: Helicopter) -> RunFn:
-    """``heliafc.sim.simulate`` with the controller designed on the nominal helicopter, so a
-    parameter draw is an error of the plant that the controller does not know about."""
+    """``heliafc.sim.simulate`` with the controller designed on ``nominal`` (the nominal
+    helicopter or the scenario's design model), so a parameter draw is an error of the plant
+    that the controller does not know about."""
     fn: RunFn = functools.partial(importlib.import_module("heliafc.sim").simulate, design=nominal)
     return fn
 
 
 def run_one(plan: Plan, run_id: int, run_fn: RunFn | None) -> dict[str, Any]:
     """One run: every controller on the run's seed and parameter draw; its record."""
-    fn = _default_run_fn(plan.helicopter) if run_fn is None else run_fn
+    design = plan.helicopter if plan.design is None else plan.design
+    fn = _default_run_fn(design) if run_fn is None else run_fn
     seed = run_seed(plan.seed, run_id)
     params = draw_parameters(plan.seed, run_id, plan.vary, dict(plan.nominal))
     record: dict[str, Any] = {"run": run_id, "seed": seed, "params": params, "controllers": {}}
