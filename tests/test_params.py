@@ -121,9 +121,9 @@ def test_messages_in_full(tmp_path: Path) -> None:
     assert str(exc.value) == f"{path}: field 'main_rotor.cd': must be a number >= 0, got -0.01"
 
 
-def test_tail_rotor_k_flap_may_be_left_out_main_rotor_not(tmp_path: Path) -> None:
+def test_only_the_main_rotor_has_a_hub_stiffness(tmp_path: Path) -> None:
     assert "K_flap" not in PAPER.split("[tail_rotor]")[1]
-    assert load_helicopter("paper").tail_rotor.K_flap == 0.0
+    assert not hasattr(load_helicopter("paper").tail_rotor, "K_flap")
     with pytest.raises(ParameterError, match="field 'main_rotor.K_flap': is required"):
         load_helicopter(_write(tmp_path, PAPER.replace("K_flap = 65.0398", "", 1)))
 

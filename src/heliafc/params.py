@@ -32,6 +32,7 @@ __all__ = [
     "HelicopterFile",
     "InputLimits",
     "ParameterError",
+    "MainRotor",
     "Rotor",
     "SimplifiedAero",
     "load_helicopter",
@@ -87,7 +88,13 @@ class Rotor:
     R1: float = _f("outer radius", "m", "Table 1", positive=True)
     R0: float = _f("inner radius (root cut-out), 0 <= R0 < R1", "m", "Table 1")
     cd: float = _f("blade profile drag coefficient", "-", "chosen, docs/rotor.md", nonnegative=True)
-    K_flap: float = _f("hub moment stiffness", "N m/rad", "Sec. V: |S_L1| = S_M1 (main rotor only)")
+
+
+@dataclass(frozen=True)
+class MainRotor(Rotor):
+    """The main rotor: a :class:`Rotor` whose flapping tilts the thrust and loads the hub."""
+
+    K_flap: float = _f("hub moment stiffness", "N m/rad", "Sec. V: |S_L1| = S_M1")
 
 
 @dataclass(frozen=True)
@@ -147,7 +154,7 @@ class Helicopter:
     name: str
     g: float
     body: Body
-    main_rotor: Rotor
+    main_rotor: MainRotor
     tail_rotor: Rotor
     simplified_aero: SimplifiedAero
     limits: InputLimits
@@ -169,7 +176,7 @@ class Helicopter:
                 data["body"][key] = value
             elif key in _names(SimplifiedAero):
                 data["simplified_aero"][key] = value
-            elif key.startswith("main_") and key[5:] in _names(Rotor):
+            elif key.startswith("main_") and key[5:] in _names(MainRotor):
                 data["main_rotor"][key[5:]] = value
             elif key.startswith("tail_") and key[5:] in _names(Rotor):
                 data["tail_rotor"][key[5:]] = value
@@ -187,8 +194,8 @@ def scalar_parameter_names() -> list[str]:
     return (
         ["g"]
         + sorted(_names(Body))
-        + [f"main_{n}" for n in sorted(_names(Rotor))]
-        + [f"tail_{n}" for n in sorted(_names(Rotor)) if n != "K_flap"]
+        + [f"main_{n}" for n in sorted(_names(MainRotor))]
+        + [f"tail_{n}" for n in sorted(_names(Rotor))]
         + sorted(_names(SimplifiedAero))
     )
 
@@ -260,9 +267,8 @@ _ROTOR_CHECKS: dict[str, Any] = {
     "radii": model_validator(mode="after")(_rotor_radii),
 }
 BodyTable = _table(Body, "Body")
-MainRotorTable = _table(Rotor, "MainRotor", validators=_ROTOR_CHECKS)
-# the tail rotor's K_flap is not used by the plant; a file may leave it out
-TailRotorTable = _table(Rotor, "TailRotor", {"K_flap": 0.0}, _ROTOR_CHECKS)
+MainRotorTable = _table(MainRotor, "MainRotor", validators=_ROTOR_CHECKS)
+TailRotorTable = _table(Rotor, "TailRotor", validators=_ROTOR_CHECKS)
 SimplifiedAeroTable = _table(
     SimplifiedAero,
     "SimplifiedAero",
@@ -312,7 +318,7 @@ def _parse(data: dict[str, Any], src: str, *, whole_blades: bool) -> Helicopter:
         name=Path(src).stem if f.name is None else f.name,
         g=f.g,
         body=Body(**f.body.model_dump()),
-        main_rotor=Rotor(**f.main_rotor.model_dump()),
+        main_rotor=MainRotor(**f.main_rotor.model_dump()),
         tail_rotor=Rotor(**f.tail_rotor.model_dump()),
         simplified_aero=SimplifiedAero(**f.simplified_aero.model_dump()),
         limits=InputLimits(**{n: tuple(getattr(f.limits, n)) for n in INPUT_NAMES}),

@@ -21,18 +21,18 @@ STATE_NAMES = (
 
 # --- parameter vector ------------------------------------------------------
 P_G, P_M, P_IXX, P_IYY, P_IZZ, P_HM, P_YM, P_LM, P_HT, P_LT = range(10)
-# rotor blocks: rho, Omega, a, b, c, R1, R0, cd, K_flap
+# rotor blocks: rho, Omega, a, b, c, R1, R0, cd; the main rotor's has K_flap after them
 P_MAIN, P_TAIL = 10, 19
 R_RHO, R_OMEGA, R_A, R_B, R_C, R_R1, R_R0, R_CD, R_KFLAP = range(9)
-P_S = 28  # 15 constants of Eq. (30) in the order of SimplifiedAero
+P_S = 27  # 15 constants of Eq. (30) in the order of SimplifiedAero
 (
     S_L1, S_L2, S_M1, S_M2, S_M3, S_N1, S_N2,
     S_TM1, S_TM2, S_TT1, S_TT2, S_QM1, S_QM2, S_QT1, S_QT2,
 ) = range(P_S, P_S + 15)  # fmt: skip
-P_LIM_LO, P_LIM_HI = 43, 47  # four lower limits, then four upper limits
-N_PARAM = 51
+P_LIM_LO, P_LIM_HI = 42, 46  # four lower limits, then four upper limits
+N_PARAM = 50
 
-_ROTOR_FIELDS = ("rho", "Omega", "a", "b", "c", "R1", "R0", "cd", "K_flap")
+_ROTOR_FIELDS = ("rho", "Omega", "a", "b", "c", "R1", "R0", "cd")
 _S_FIELDS = (
     "S_L1", "S_L2", "S_M1", "S_M2", "S_M3", "S_N1", "S_N2",
     "S_TM1", "S_TM2", "S_TT1", "S_TT2", "S_QM1", "S_QM2", "S_QT1", "S_QT2",
@@ -46,7 +46,8 @@ def pack_params(h: Helicopter) -> np.ndarray:
     p[P_G] = h.g
     p[P_M : P_LT + 1] = [b.m, b.Ixx, b.Iyy, b.Izz, b.h_M, b.y_M, b.l_M, b.h_T, b.l_T]
     for base, rotor in ((P_MAIN, h.main_rotor), (P_TAIL, h.tail_rotor)):
-        p[base : base + 9] = [getattr(rotor, f) for f in _ROTOR_FIELDS]
+        p[base : base + 8] = [getattr(rotor, f) for f in _ROTOR_FIELDS]
+    p[P_MAIN + R_KFLAP] = h.main_rotor.K_flap
     p[P_S : P_S + 15] = [getattr(h.simplified_aero, f) for f in _S_FIELDS]
     p[P_LIM_LO : P_LIM_LO + 4] = h.limits.lower
     p[P_LIM_HI : P_LIM_HI + 4] = h.limits.upper
