@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from heliafc.control.controllers import codes
 from heliafc.control.controllers.hinf import hinf_build
+from heliafc.control.controllers.indi import indi_build
 from heliafc.control.controllers.interface import (
     WORK_SIZE,
     ControllerData,
@@ -53,6 +54,13 @@ REGISTRY: dict[str, ControllerSpec] = {
             "H-infinity plus acceleration feedback, Eq. (59), (63), (68)",
             lambda s: hinf_build(s, afc=True),
             continuous=True,
+            needs_accel=True,
+        ),
+        ControllerSpec(
+            "indi",
+            codes.INDI,
+            "incremental nonlinear dynamic inversion on the measured accelerations",
+            indi_build,
             needs_accel=True,
         ),
     )

@@ -4,8 +4,9 @@
 
 from __future__ import annotations
 
-__all__ = ["AFC_HINF", "HINF", "TRIM"]
+__all__ = ["AFC_HINF", "HINF", "INDI", "TRIM"]
 
 TRIM = 0
 HINF = 1
 AFC_HINF = 2
+INDI = 4

@@ -27,13 +27,14 @@ from __future__ import annotations
 import numpy as np
 
 from heliafc._jit import jit, jit_inline
-from heliafc.control.controllers.codes import AFC_HINF, HINF, TRIM
+from heliafc.control.controllers.codes import AFC_HINF, HINF, INDI, TRIM
 from heliafc.control.controllers.hinf import (
     afc_hinf_update,
     hinf_output,
     hinf_prefilter_rhs,
     hinf_update,
 )
+from heliafc.control.controllers.indi import indi_update
 from heliafc.control.controllers.trim import trim_output
 
 __all__ = ["controller_measure", "controller_output", "controller_update"]
@@ -69,6 +70,10 @@ def controller_update(
         )
     if code == TRIM:
         return trim_output(x, phi, theta, psi, ref, Pc, cp, u_cmd)
+    if code == INDI:
+        return indi_update(
+            h, x, R, phi, theta, psi, acc, ref, Pc, cp, xc, u_applied, u_cmd, work, B, work45
+        )
     return False
 
 
