@@ -42,11 +42,12 @@ def _summary(keyed: Keyed, baselines: Sequence[str]) -> list[str]:
         "### AFC against each baseline",
         "",
         f"Over the {len(keyed)} cases (experiment x rotor model): how often each verdict, "
-        "the factor (baseline E / AFC E) where AFC is better, and every case where it is not.",
+        "the range of the factor (baseline E / AFC E) where AFC is better, and every case "
+        "where it is not.",
         "",
         "| baseline | index | " + " | ".join(OUTCOMES) + " | factor where better "
-        "| where AFC is not better |",
-        "|---|---|" + "---|" * len(OUTCOMES) + "---|---|",
+        "| ties | AFC worse, or n/a |",
+        "|---|---|" + "---|" * len(OUTCOMES) + "---|---|---|",
     ]
     for base in baselines:
         for index in INDICES:
@@ -58,13 +59,15 @@ def _summary(keyed: Keyed, baselines: Sequence[str]) -> list[str]:
                 if v["outcome"] == "better" and isinstance(v["factor"], float)
             ]
             spread = f"x{min(factors):.3g} to x{max(factors):.3g}" if factors else "-"
-            others = [
-                f"{k} {r}: {verdict_text(v)}" for r, k, v in cases if v["outcome"] != "better"
-            ]
+            ties, losses = (
+                "; ".join(f"{k} {r}: {verdict_text(v)}" for r, k, v in cases if v["outcome"] in o)
+                or "none"
+                for o in (("tie",), ("worse", "n/a"))
+            )
             out.append(
                 f"| `{base}` | {_INDEX_NAME[index]} | "
                 + " | ".join(str(c) for c in counts)
-                + f" | {spread} | {'; '.join(others) or 'none'} |"
+                + f" | {spread} | {ties} | {losses} |"
             )
     return out
 
