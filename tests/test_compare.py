@@ -326,10 +326,13 @@ def _without_stamp(block: str | None) -> str | None:
 
 
 def test_generated_reference_blocks_of_baselines_md_are_current() -> None:
-    """The bandwidths and every baseline's design report, as the code gives them now
+    """The bandwidths, the metric definitions and every baseline's design report, as the
+    code gives them now
     (``python -m heliafc.experiments.compare.record docs/baselines.md --reports-only``)."""
     got = _without_stamp(read_block(DOC, record.BANDWIDTH_BLOCK))
     assert got == _without_stamp(record.bandwidths_block())
+    got = _without_stamp(read_block(DOC, record.DEFINITIONS_BLOCK))
+    assert got == _without_stamp(record.definitions_block())
     for name, report in record.design_reports().items():
         block = read_block(DOC, f"baseline: {name}")
         assert block is not None, f"docs/baselines.md has no block 'baseline: {name}'"

@@ -10,6 +10,9 @@ Blocks (:func:`heliafc.support.text.update_block`, the stamp line first):
 ``compare: bandwidths``
     The bandwidths of the fairness rule
     (:func:`heliafc.control.controllers.tuning.paper_bandwidths`).
+``compare: definitions``
+    What each metric of ``heliafc compare`` means
+    (:data:`heliafc.experiments.compare.metrics.DEFINITIONS`) and the seed rule.
 ``baseline: <name>``
     The ``design_report()`` of each baseline's module that has one, in the
     baseline's own section ``## <name>``.
@@ -19,7 +22,7 @@ Blocks (:func:`heliafc.support.text.update_block`, the stamp line first):
     each with the scenario's seed, and the verdicts of
     :mod:`heliafc.experiments.compare.verdict` (see :mod:`.paper_tables`).
 
-``--reports-only`` rewrites the first two (no simulation); ``--out DIR``
+``--reports-only`` rewrites the first three (no simulation); ``--out DIR``
 also writes the comparison's own files (compare.json, .md, .png) there.
 """
 
@@ -44,9 +47,11 @@ __all__ = [
     "BANDWIDTH_BLOCK",
     "BLOCK",
     "COMMAND",
+    "DEFINITIONS_BLOCK",
     "ROTORS",
     "bandwidths_block",
     "baselines",
+    "definitions_block",
     "design_reports",
     "paper_scenarios",
     "report_block",
@@ -60,6 +65,8 @@ COMMAND = "python -m heliafc.experiments.compare.record docs/baselines.md"
 BLOCK = "compare: paper experiments"
 #: Block of the fairness rule's bandwidths.
 BANDWIDTH_BLOCK = "compare: bandwidths"
+#: Block of the metric definitions and the seed rule.
+DEFINITIONS_BLOCK = "compare: definitions"
 #: Rotor models of the truth plant the comparison runs on.
 ROTORS = ("bemt", "printed", "linear")
 
@@ -108,6 +115,15 @@ def bandwidths_block(command: str = COMMAND) -> str:
     )
 
 
+def definitions_block(command: str = COMMAND) -> str:
+    """The content of the block :data:`DEFINITIONS_BLOCK`."""
+    from heliafc.experiments.compare.metrics import DEFINITIONS
+    from heliafc.experiments.compare.runner import SEED_RULE
+
+    lines = [stamp_line(command), "", f"Seeds: {SEED_RULE}.", ""]
+    return "\n".join(lines + [f"- `{k}`: {v}" for k, v in DEFINITIONS.items()])
+
+
 def write_report_block(doc: Path, name: str, content: str) -> bool:
     """Write the block ``baseline: <name>`` of ``doc``: in place when its markers exist,
     else at the end of the section ``## <name>``; False (nothing written) when the
@@ -129,9 +145,10 @@ def write_report_block(doc: Path, name: str, content: str) -> bool:
 
 
 def update_reports(doc: Path, command: str = COMMAND) -> list[str]:
-    """Rewrite the bandwidths and the design-report blocks of ``doc``; return the
+    """Rewrite the bandwidths, definitions and design-report blocks of ``doc``; return the
     baselines whose report found no place (no markers, no section ``## <name>``)."""
     update_block(doc, BANDWIDTH_BLOCK, bandwidths_block(command))
+    update_block(doc, DEFINITIONS_BLOCK, definitions_block(command))
     return [
         name
         for name, report in design_reports().items()
