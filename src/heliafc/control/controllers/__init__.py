@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from heliafc.control.controllers import codes
 from heliafc.control.controllers.hinf import hinf_build
+from heliafc.control.controllers.hinf_i import hinf_i_build
 from heliafc.control.controllers.indi import indi_build
 from heliafc.control.controllers.interface import (
     WORK_SIZE,
@@ -19,6 +20,7 @@ from heliafc.control.controllers.interface import (
     ControllerSetup,
     ControllerSpec,
 )
+from heliafc.control.controllers.lqr import lqr_build
 from heliafc.control.controllers.trim import trim_build
 
 __all__ = [
@@ -57,11 +59,23 @@ REGISTRY: dict[str, ControllerSpec] = {
             needs_accel=True,
         ),
         ControllerSpec(
+            "hinf_i",
+            codes.HINF_I,
+            "H-infinity state feedback with integral action on the position and yaw errors",
+            hinf_i_build,
+        ),
+        ControllerSpec(
             "indi",
             codes.INDI,
             "incremental nonlinear dynamic inversion on the measured accelerations",
             indi_build,
             needs_accel=True,
+        ),
+        ControllerSpec(
+            "lqr",
+            codes.LQR,
+            "LQR on the hover linearization of the design model (no integral action)",
+            lqr_build,
         ),
     )
 }

@@ -4,9 +4,11 @@
 
 from __future__ import annotations
 
-__all__ = ["AFC_HINF", "HINF", "INDI", "TRIM"]
+__all__ = ["AFC_HINF", "HINF", "HINF_I", "INDI", "LQR", "TRIM"]
 
 TRIM = 0
 HINF = 1
 AFC_HINF = 2
+HINF_I = 3
 INDI = 4
+LQR = 7

@@ -27,14 +27,16 @@ from __future__ import annotations
 import numpy as np
 
 from heliafc._jit import jit, jit_inline
-from heliafc.control.controllers.codes import AFC_HINF, HINF, INDI, TRIM
+from heliafc.control.controllers.codes import AFC_HINF, HINF, HINF_I, INDI, LQR, TRIM
 from heliafc.control.controllers.hinf import (
     afc_hinf_update,
     hinf_output,
     hinf_prefilter_rhs,
     hinf_update,
 )
+from heliafc.control.controllers.hinf_i import hinf_i_update
 from heliafc.control.controllers.indi import indi_update
+from heliafc.control.controllers.lqr import lqr_update
 from heliafc.control.controllers.trim import trim_output
 
 __all__ = ["controller_measure", "controller_output", "controller_update"]
@@ -74,6 +76,10 @@ def controller_update(
         return indi_update(
             h, x, R, phi, theta, psi, acc, ref, Pc, cp, xc, u_applied, u_cmd, work, B, work45
         )
+    if code == HINF_I:
+        return hinf_i_update(h, x, R, phi, theta, psi, ref, Pc, cp, xc, u_cmd, work, B, work45)
+    if code == LQR:
+        return lqr_update(x, phi, theta, psi, ref, cp, u_cmd, work)
     return False
 
 
