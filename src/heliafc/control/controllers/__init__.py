@@ -11,6 +11,7 @@ registration: pass them to :func:`heliafc.sim.simulate.simulate`.
 from __future__ import annotations
 
 from heliafc.control.controllers import codes
+from heliafc.control.controllers.adrc import adrc_build
 from heliafc.control.controllers.hinf import hinf_build
 from heliafc.control.controllers.hinf_i import hinf_i_build
 from heliafc.control.controllers.indi import indi_build
@@ -70,6 +71,12 @@ REGISTRY: dict[str, ControllerSpec] = {
             "incremental nonlinear dynamic inversion on the measured accelerations",
             indi_build,
             needs_accel=True,
+        ),
+        ControllerSpec(
+            "adrc",
+            codes.ADRC,
+            "linear ADRC: extended state observers on the feedback-linearized chains (Eq. 19)",
+            adrc_build,
         ),
         ControllerSpec(
             "lqr",

@@ -4,11 +4,12 @@
 
 from __future__ import annotations
 
-__all__ = ["AFC_HINF", "HINF", "HINF_I", "INDI", "LQR", "TRIM"]
+__all__ = ["ADRC", "AFC_HINF", "HINF", "HINF_I", "INDI", "LQR", "TRIM"]
 
 TRIM = 0
 HINF = 1
 AFC_HINF = 2
 HINF_I = 3
 INDI = 4
+ADRC = 5
 LQR = 7

@@ -27,7 +27,8 @@ from __future__ import annotations
 import numpy as np
 
 from heliafc._jit import jit, jit_inline
-from heliafc.control.controllers.codes import AFC_HINF, HINF, HINF_I, INDI, LQR, TRIM
+from heliafc.control.controllers.adrc import adrc_update
+from heliafc.control.controllers.codes import ADRC, AFC_HINF, HINF, HINF_I, INDI, LQR, TRIM
 from heliafc.control.controllers.hinf import (
     afc_hinf_update,
     hinf_output,
@@ -75,6 +76,10 @@ def controller_update(
     if code == INDI:
         return indi_update(
             h, x, R, phi, theta, psi, acc, ref, Pc, cp, xc, u_applied, u_cmd, work, B, work45
+        )
+    if code == ADRC:
+        return adrc_update(
+            h, x, R, phi, theta, psi, ref, Pc, cp, xc, u_applied, u_cmd, work, B, work45
         )
     if code == HINF_I:
         return hinf_i_update(h, x, R, phi, theta, psi, ref, Pc, cp, xc, u_cmd, work, B, work45)

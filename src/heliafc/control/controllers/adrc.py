@@ -1,0 +1,280 @@
+"""``adrc``: linear active disturbance rejection on the feedback-linearized channels.
+
+The feedback linearization (19) with the dynamic extension (14) turns each
+position axis into ``e1^(4) = v + f`` and yaw into ``e2'' = v + f``; ``f`` lumps
+every disturbance and model error (the Delta terms of Eq. 32-33, which the AFC
+controller measures with accelerometers). Here an extended state observer (ESO)
+per channel estimates the chain states and ``f`` from the measured output (the
+position or yaw error) and the input ``v`` alone, and ``v = -K z - f^``: the
+observer counterpart of the acceleration feedback, with no accelerometer (``acc``
+is not read). Design and tuning: :mod:`heliafc.control.controllers.adrc_design`,
+docs/baselines.md ("adrc: linear active disturbance rejection").
+
+Per sample, with the discrete current-form ESO of the design module: (1) the last
+prediction is corrected for the ``v`` the *applied* inputs gave (``eso_input =
+"applied"``): where the limits of Eq. (75) clipped an input, the moment deficit
+(Eq. 30) mapped by B of Eq. (18), times ``bd``; (2) the measurement correction
+``z = z^- + L (y - z^-_1)``; (3) ``v = -K z - f^``; (4) Eq. (19), (31) by
+:func:`~heliafc.control.controllers.hinf.fl_hinf_inputs` with zero state gain and
+``v~ = v``; (5) the prediction ``z^- = Ad z + bd v`` for the next sample.
+
+State ``xc`` = [T_M, T_M', ESO predictions x, y, z (5 each: e1, e1', e1'', e1''',
+f), yaw (3: e2, e2', f), started (1), u_cmd of the last sample (4), the moment
+columns of B at the last sample (8)]. Parameters ``cp``: the zero gain block read
+by ``fl_hinf_inputs`` (40), K position (4), K yaw (2), then per channel (position,
+yaw) Ad (row-major), bd, L, and the use of the applied input (1).
+
+References
+----------
+Gao (2003); Han (2009); Miklosovic, Radke and Gao (2006); He and Han (2010),
+Eq. (14)-(19), (31)-(34).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from heliafc._jit import jit, jit_inline
+from heliafc.control.controllers.hinf import C_K2, fl_hinf_inputs
+from heliafc.control.controllers.interface import ControllerData, ControllerSetup
+from heliafc.control.feedback_linearization import error_states, wrap_angle
+from heliafc.model.plant import design_loads
+
+if TYPE_CHECKING:
+    from heliafc.control.controllers.adrc_design import AdrcTuning
+
+__all__ = ["adrc_build", "adrc_parameters", "adrc_update", "main"]
+
+# Offsets in ``cp`` (C_K2 + 2: after the zero gain block of fl_hinf_inputs).
+C_KP = C_K2 + 2
+C_KY = C_KP + 4
+C_ADP = C_KY + 2
+C_BDP = C_ADP + 25
+C_LP = C_BDP + 5
+C_ADY = C_LP + 5
+C_BDY = C_ADY + 9
+C_LY = C_BDY + 3
+C_APPLIED = C_LY + 3
+N_CP = C_APPLIED + 1
+# Offsets in ``xc``.
+X_ZP, X_ZY, X_STARTED, X_UPREV, X_BM = 2, 17, 20, 21, 25
+N_XC = X_BM + 8
+# Scratch ``work`` offsets: v (4), error states (12 + 2), ESO prediction (5), loads
+# (4 + 4), law work (26).
+_W_V, _W_EX, _W_EY, _W_Z, _W_LA, _W_LC, _W_LAW = 0, 4, 16, 18, 23, 27, 32
+
+
+@jit
+def _predict(
+    cp: np.ndarray, o_ad: int, o_bd: int, m: int, z: np.ndarray, v: float, tmp: np.ndarray
+) -> None:
+    """z <- Ad z + bd v with Ad (m x m) at ``o_ad`` and bd (m) at ``o_bd`` in ``cp``."""
+    for i in range(m):
+        s = cp[o_bd + i] * v
+        for j in range(m):
+            s += cp[o_ad + m * i + j] * z[j]
+        tmp[i] = s
+    for i in range(m):
+        z[i] = tmp[i]
+
+
+@jit
+def _applied_correction(
+    Pc: np.ndarray, cp: np.ndarray, xc: np.ndarray, u_applied: np.ndarray, work: np.ndarray
+) -> None:
+    """Correct the last prediction for the v the applied inputs gave (Eq. 30, B of Eq. 18)."""
+    la = work[_W_LA : _W_LA + 4]
+    lc = work[_W_LC : _W_LC + 4]
+    design_loads(Pc, u_applied, la)
+    design_loads(Pc, xc[X_UPREV : X_UPREV + 4], lc)
+    dL, dM, dN = la[1] - lc[1], la[2] - lc[2], la[3] - lc[3]
+    bm = xc[X_BM : X_BM + 8]
+    for i in range(3):
+        dv = bm[i] * dL + bm[3 + i] * dM  # B[i, 1] L + B[i, 2] M (B[i, 3] = 0)
+        for j in range(5):
+            xc[X_ZP + 5 * i + j] += cp[C_BDP + j] * dv
+    dv = bm[6] * dM + bm[7] * dN  # B[3, 2] M + B[3, 3] N
+    for j in range(3):
+        xc[X_ZY + j] += cp[C_BDY + j] * dv
+
+
+@jit_inline
+def adrc_update(
+    h: float,
+    x: np.ndarray,
+    R: np.ndarray,
+    phi: float,
+    theta: float,
+    psi: float,
+    ref: np.ndarray,
+    Pc: np.ndarray,
+    cp: np.ndarray,
+    xc: np.ndarray,
+    u_applied: np.ndarray,
+    u_cmd: np.ndarray,
+    work: np.ndarray,
+    B: np.ndarray,
+    work45: np.ndarray,
+) -> bool:
+    """One sample of ``adrc``; False when Eq. (19) is singular."""
+    if xc[X_STARTED] == 0.0:  # the ESO starts at the measured chain state, f^ = 0
+        ex = work[_W_EX : _W_EX + 12]
+        ey = work[_W_EY : _W_EY + 2]
+        error_states(Pc, x, R, phi, theta, psi, xc[0], xc[1], ref, ex, ey)
+        for i in range(3):
+            for j in range(4):
+                xc[X_ZP + 5 * i + j] = ex[3 * j + i]
+            xc[X_ZP + 5 * i + 4] = 0.0
+        xc[X_ZY] = ey[0]
+        xc[X_ZY + 1] = ey[1]
+        xc[X_ZY + 2] = 0.0
+        xc[X_STARTED] = 1.0
+    elif cp[C_APPLIED] != 0.0:
+        for i in range(4):
+            if u_applied[i] != xc[X_UPREV + i]:
+                _applied_correction(Pc, cp, xc, u_applied, work)
+                break
+    v = work[_W_V : _W_V + 4]
+    for i in range(3):
+        z = xc[X_ZP + 5 * i : X_ZP + 5 * i + 5]
+        innovation = x[i] - ref[i] - z[0]  # measured e1 minus its prediction
+        for j in range(5):
+            z[j] += cp[C_LP + j] * innovation
+        s = z[4]
+        for j in range(4):
+            s += cp[C_KP + j] * z[j]
+        v[i] = -s  # v = -K z - f^
+    zy = xc[X_ZY : X_ZY + 3]
+    innovation = wrap_angle(wrap_angle(psi - ref[3]) - zy[0])  # e2 about its prediction
+    for j in range(3):
+        zy[j] += cp[C_LY + j] * innovation
+    zy[0] = wrap_angle(zy[0])
+    v[3] = -(cp[C_KY] * zy[0] + cp[C_KY + 1] * zy[1] + zy[2])
+    ok, TMdd = fl_hinf_inputs(
+        Pc,
+        x,
+        R,
+        phi,
+        theta,
+        psi,
+        xc[0],
+        xc[1],
+        v,
+        ref,
+        cp,
+        work[_W_LAW : _W_LAW + 26],
+        B,
+        work45,
+        u_cmd,
+    )
+    if not ok:
+        return False
+    tmp = work[_W_Z : _W_Z + 5]
+    for i in range(3):
+        _predict(cp, C_ADP, C_BDP, 5, xc[X_ZP + 5 * i : X_ZP + 5 * i + 5], v[i], tmp)
+    _predict(cp, C_ADY, C_BDY, 3, zy, v[3], tmp)
+    for i in range(4):
+        xc[X_UPREV + i] = u_cmd[i]
+    for i in range(3):
+        xc[X_BM + i] = B[i, 1]
+        xc[X_BM + 3 + i] = B[i, 2]
+    xc[X_BM + 6] = B[3, 2]
+    xc[X_BM + 7] = B[3, 3]
+    xc[0] += xc[1] * h + 0.5 * TMdd * h * h  # dynamic extension (14), T_M'' held
+    xc[1] += TMdd * h
+    return True
+
+
+# ---------------------------------------------------------------------------
+# Build (Python)
+
+
+def adrc_parameters(tuning: AdrcTuning, period: float) -> np.ndarray:
+    """The parameter vector ``cp`` of ``tuning`` at the sample ``period``, s."""
+    from heliafc.control.controllers.adrc_design import (
+        POSITION_ORDER,
+        YAW_ORDER,
+        chain_discrete,
+        discrete_gains,
+    )
+
+    cp = np.zeros(N_CP)
+    for n, wc, wo, o_k, o_ad, o_bd, o_l in (
+        (
+            POSITION_ORDER,
+            tuning.omega_c_position,
+            tuning.omega_o_position,
+            C_KP,
+            C_ADP,
+            C_BDP,
+            C_LP,
+        ),
+        (YAW_ORDER, tuning.omega_c_yaw, tuning.omega_o_yaw, C_KY, C_ADY, C_BDY, C_LY),
+    ):
+        Ad, bd = chain_discrete(n, period)
+        K, L = discrete_gains(n, wc, wo, period)
+        cp[o_k : o_k + n] = K
+        cp[o_ad:o_bd] = Ad.ravel()
+        cp[o_bd:o_l] = bd
+        cp[o_l : o_l + n + 1] = L
+    cp[C_APPLIED] = 1.0 if tuning.eso_input == "applied" else 0.0
+    return cp
+
+
+def adrc_build(setup: ControllerSetup) -> ControllerData:
+    """Parameters and initial state of ``adrc`` from its tuning file (sampled mode only)."""
+    from heliafc.control.controllers.adrc_design import AdrcTuning
+    from heliafc.control.controllers.tuning import load_tuning, tuning_path
+
+    if setup.control_period is None:
+        raise ValueError("controller 'adrc' has no continuous form: give a control_rate")
+    data = load_tuning(setup.config, "adrc", AdrcTuning.field_names())
+    tuning = AdrcTuning.from_mapping(data, str(tuning_path(setup.config, "adrc")))
+    xc = np.zeros(N_XC)
+    xc[0] = setup.design.body.m * setup.design.g  # T_M starts at the hover thrust
+    xc[X_UPREV : X_UPREV + 4] = setup.hover_inputs
+    return ControllerData(
+        adrc_parameters(tuning, setup.control_period), xc, setup.hover_inputs.copy()
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m heliafc.control.controllers.adrc``: write the tuning, print or record the
+    design report."""
+    from heliafc.control.controllers import adrc_design, adrc_report
+    from heliafc.control.controllers.tuning import shipped_tuning_path
+
+    parser = argparse.ArgumentParser(
+        prog="python -m heliafc.control.controllers.adrc", description=main.__doc__
+    )
+    parser.add_argument(
+        "--write",
+        nargs="?",
+        const="",
+        metavar="PATH",
+        help="write the default tuning file (default: the shipped one)",
+    )
+    parser.add_argument("--report", action="store_true", help="print the design report")
+    parser.add_argument(
+        "--record", metavar="DOC.md", help="write the report into the block 'baseline: adrc'"
+    )
+    args = parser.parse_args(argv)
+    if args.write is not None:
+        path = Path(args.write) if args.write else shipped_tuning_path("adrc")
+        adrc_design.write_tuning(path)
+        print(f"wrote {path}")
+    if args.report:
+        print(adrc_report.design_report())
+    if args.record:
+        adrc_report.record(Path(args.record))
+        print(f"recorded the block 'baseline: adrc' in {args.record}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
