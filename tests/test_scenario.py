@@ -156,9 +156,9 @@ INVALID = [
     ),
     (
         "unknown-controller",
-        _edit('"hinf", "afc_hinf"', '"hinf", "lqr"'),
+        _edit('"hinf", "afc_hinf"', '"hinf", "my_mpc"'),
         "controllers.names[1]",
-        "lqr",
+        "my_mpc",
     ),
     ("empty-controllers", _edit('["hinf", "afc_hinf"]', "[]"), "controllers.names", "non-empty"),
     ("unknown-plant", _edit('plant = "full"', 'plant = "truth"'), "model.plant", "design"),
@@ -646,14 +646,15 @@ def test_allowed_names_are_read_when_a_file_is_validated(monkeypatch) -> None:
     import heliafc.sim.config as config
     from heliafc.experiments.scenario import ScenarioFile
 
-    data = {"controllers": {"names": ["hinf", "lqr"]}}
-    with pytest.raises(ScenarioError, match="'controllers.names\\[1\\]'.*got 'lqr'"):
+    data = {"controllers": {"names": ["hinf", "my_mpc"]}}
+    with pytest.raises(ScenarioError, match="'controllers.names\\[1\\]'.*got 'my_mpc'"):
         parse_scenario(data, "c.toml")
-    monkeypatch.setattr(config, "CONTROLLERS", (*config.CONTROLLERS, "lqr"))
-    assert parse_scenario(data, "c.toml").controllers == ("hinf", "lqr")
+    monkeypatch.setattr(config, "CONTROLLERS", (*config.CONTROLLERS, "my_mpc"))
+    assert parse_scenario(data, "c.toml").controllers == ("hinf", "my_mpc")
     items = ScenarioFile.model_json_schema()["$defs"]["Controllers"]["properties"]["names"]
-    assert "lqr" in items["items"]["enum"]
-    with pytest.raises(ScenarioError, match='"hinf" \\| "afc_hinf" \\| "lqr", got \'mpc\''):
+    assert "my_mpc" in items["items"]["enum"]
+    allowed = " \\| ".join(f'"{c}"' for c in config.CONTROLLERS)
+    with pytest.raises(ScenarioError, match=f"{allowed}, got 'mpc'"):
         parse_scenario({"controllers": {"names": ["mpc"]}}, "c.toml")
     monkeypatch.setattr(disturbance, "KINDS", ("force_step",))
     sine = {"type": "force_sine", "amplitude": [1.0, 1.0, 1.0], "omega": 1.0}

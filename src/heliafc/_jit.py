@@ -10,7 +10,8 @@ compiled, not those of the functions it calls from other modules; a kernel
 compiled before a controller module changed would keep the old controller.
 Every heliafc function is therefore cached in a directory named by a hash of
 all of the package's sources (``<package>/__pycache__/numba/<hash>``, or
-``$HELIAFC_NUMBA_CACHE/<hash>``): any source change starts a fresh cache.
+``$HELIAFC_NUMBA_CACHE/<hash>``): any source change starts a fresh cache, and
+caches of other versions unused for an hour are removed.
 """
 
 from __future__ import annotations
@@ -42,11 +43,33 @@ def _source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
+_CACHE_ROOT = Path(os.environ.get("HELIAFC_NUMBA_CACHE") or _PACKAGE / "__pycache__" / "numba")
 #: Where the compiled functions are cached (see the module docstring).
-CACHE_DIR = str(
-    Path(os.environ.get("HELIAFC_NUMBA_CACHE") or _PACKAGE / "__pycache__" / "numba")
-    / _source_hash()
-)
+CACHE_DIR = str(_CACHE_ROOT / _source_hash())
+#: Caches of other source versions untouched for this long are removed, s.
+STALE_AFTER = 3600.0
+
+
+def _prune_stale_caches() -> None:
+    """Remove the caches of other source versions not used for :data:`STALE_AFTER`
+    seconds (each source edit leaves one behind)."""
+    import shutil
+    import time
+
+    try:
+        entries = list(_CACHE_ROOT.iterdir())
+    except OSError:
+        return
+    for entry in entries:
+        try:
+            if entry.is_dir() and str(entry) != CACHE_DIR:
+                if time.time() - entry.stat().st_mtime > STALE_AFTER:
+                    shutil.rmtree(entry, ignore_errors=True)
+        except OSError:
+            continue
+
+
+_prune_stale_caches()
 
 
 @contextmanager

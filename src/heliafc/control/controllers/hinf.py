@@ -34,6 +34,7 @@ __all__ = [
     "afc_hinf_update",
     "fl_hinf_inputs",
     "gains_stamp",
+    "thrust_update",
     "hinf_build",
     "hinf_output",
     "hinf_prefilter_rhs",
@@ -145,7 +146,7 @@ def fl_hinf_inputs(
 
 
 @jit
-def _thrust_update(h: float, TMdd: float, xc: np.ndarray) -> None:
+def thrust_update(h: float, TMdd: float, xc: np.ndarray) -> None:
     """T_M, T_M' of the dynamic extension (14) with T_M'' held over the sample."""
     xc[0] += xc[1] * h + 0.5 * TMdd * h * h
     xc[1] += TMdd * h
@@ -190,7 +191,7 @@ def hinf_update(
         u_cmd,
     )
     if ok:
-        _thrust_update(h, TMdd, xc)
+        thrust_update(h, TMdd, xc)
     return ok
 
 
@@ -262,7 +263,7 @@ def afc_hinf_update(
         u_cmd,
     )
     if ok:
-        _thrust_update(h, TMdd, xc)
+        thrust_update(h, TMdd, xc)
     return ok
 
 

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from heliafc._jit import jit_inline
-from heliafc.control.controllers.hinf import C_K1, C_K2, _thrust_update, fl_hinf_inputs
+from heliafc.control.controllers.hinf import C_K1, C_K2, fl_hinf_inputs, thrust_update
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.controllers.tuning import load_tuning, tuning_path
 from heliafc.control.feedback_linearization import wrap_angle
@@ -105,7 +105,7 @@ def hinf_i_update(
     )
     if not ok:
         return False
-    _thrust_update(h, TMdd, xc)
+    thrust_update(h, TMdd, xc)
     freeze_pos = freeze_yaw = False
     if cp[C_AW] != 0.0:  # conditional integration
         freeze_pos = _at_limit(Pc, u_cmd, 0) or _at_limit(Pc, u_cmd, 1) or _at_limit(Pc, u_cmd, 2)
