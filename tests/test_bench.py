@@ -357,6 +357,9 @@ def test_targets_table_from_constructed_results() -> None:
     assert targets_block(res).count("| 61 s | no |") == 1
     quick = targets_block(_constructed(quick=True))
     assert "| yes |" not in quick and "| no |" not in quick
+    assert "other load" not in targets_block(res)
+    res["load_average"] = {"start": 2.0, "end": 2.0}
+    assert "This run had other load" in targets_block(res)
     assert sum(len(t.rows(res)) for t in TARGETS) == 10
 
 

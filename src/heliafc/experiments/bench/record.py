@@ -87,8 +87,9 @@ def _headline(res: dict[str, Any]) -> Rows:
 
 def _reproduce(res: dict[str, Any]) -> Rows:
     r = res.get("reproduce")
-    whole = r is not None and not res["plan"]["reproduce_args"]
-    return [("", [r["cold_wall_s"]] if whole and r else [])]
+    if r is None or res["plan"]["reproduce_args"]:  # not run, or not the whole paper
+        return [("", [])]
+    return [("", [r["cold_wall_s"]])]
 
 
 def _ratios(way: str) -> Callable[[dict[str, Any]], Rows]:
@@ -168,7 +169,14 @@ def targets_block(res: dict[str, Any], targets: Sequence[Target] = TARGETS) -> s
             met = "not measured" if res["quick"] else verdict(values, t.limit, t.at_most)
             claim = f"{t.claim}: {label}" if label else t.claim
             lines.append(f"| {claim} | {_measured(values, t.unit)} | {met} |")
-    return "\n".join([*lines, "", RULE])
+    lines += ["", RULE]
+    if other_load(res.get("load_average", {}).get("start")):
+        lines += [
+            "",
+            "This run had other load on the machine (first block): the wall times, and with "
+            "them the verdicts on the time limits, may be worse than on an idle machine.",
+        ]
+    return "\n".join(lines)
 
 
 def other_load(start: float | None) -> bool:
@@ -184,8 +192,8 @@ def run_block(res: dict[str, Any]) -> str:
         load_text = "Load average: not available on this platform."
     else:
         state = (
-            "the machine had other load: absolute times may be longer than on an idle "
-            "machine; the ratios come from the same run"
+            "the machine had other load: wall times may be longer than on an idle machine, "
+            "and ratios of timings taken at different moments of the run may be skewed"
             if other_load(start)
             else "no other load at the start"
         )
