@@ -241,22 +241,6 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return main_compare(args)
 
 
-def _external_arguments(parser: argparse.ArgumentParser, module: str, hook: str) -> None:
-    """Let the module that implements a subcommand add its own options.
-
-    ``module.hook(parser)`` is called when it exists; otherwise the remaining
-    command-line words are passed through as ``args.rest``.
-    """
-    import importlib
-
-    try:
-        add = getattr(importlib.import_module(module), hook)
-    except (ImportError, AttributeError):
-        parser.add_argument("rest", nargs=argparse.REMAINDER, help="options of the subcommand")
-        return
-    add(parser)
-
-
 # ---------------------------------------------------------------------------
 # Parser
 

@@ -24,6 +24,7 @@ from heliafc.experiments.bench.measure import (
     stats,
     timed,
 )
+from heliafc.experiments.bench.python_loop import python_section, python_stage
 from heliafc.experiments.bench.sampled import sampled_stage
 from heliafc.experiments.bench.speed import (
     batch_stage,
@@ -82,6 +83,7 @@ STAGES: tuple[Stage, ...] = (
     Stage("alternatives", "alternatives", alternatives_stage, report.alternatives_section),
     Stage("plain", "plain_python", plain_stage, report.plain_section),
     Stage("sampled", "sampled", sampled_stage, report.sampled_section),
+    Stage("python", "python", python_stage, python_section),
     Stage("reproduce", "reproduce", reproduce_stage, report.reproduce_section, default=False),
 )
 STAGE_NAMES = tuple(s.name for s in STAGES)
