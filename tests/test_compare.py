@@ -326,17 +326,21 @@ def _without_stamp(block: str | None) -> str | None:
 
 
 def test_generated_reference_blocks_of_baselines_md_are_current() -> None:
-    """The bandwidths, the metric definitions and every baseline's design report, as the
-    code gives them now
+    """The bandwidths and the metric definitions as the code gives them now
     (``python -m heliafc.experiments.compare.record docs/baselines.md --reports-only``)."""
     got = _without_stamp(read_block(DOC, record.BANDWIDTH_BLOCK))
     assert got == _without_stamp(record.bandwidths_block())
     got = _without_stamp(read_block(DOC, record.DEFINITIONS_BLOCK))
     assert got == _without_stamp(record.definitions_block())
-    for name, report in record.design_reports().items():
-        block = read_block(DOC, f"baseline: {name}")
-        assert block is not None, f"docs/baselines.md has no block 'baseline: {name}'"
-        assert _without_stamp(block) == _without_stamp(record.report_block(name, report()))
+
+
+@pytest.mark.parametrize("name", sorted(record.design_reports()))
+def test_design_report_block_is_current(name: str) -> None:
+    """Every baseline's ``design_report()`` is in docs/baselines.md as the code gives it now."""
+    block = read_block(DOC, f"baseline: {name}")
+    assert block is not None, f"docs/baselines.md has no block 'baseline: {name}'"
+    report = record.design_reports()[name]()
+    assert _without_stamp(block) == _without_stamp(record.report_block(name, report))
 
 
 def test_paper_block_exists() -> None:

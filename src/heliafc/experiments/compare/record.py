@@ -79,17 +79,19 @@ def baselines() -> list[str]:
 
 
 def design_reports() -> dict[str, Callable[[], str]]:
-    """``design_report`` of each baseline whose module
-    (``heliafc.control.controllers.<name>``) has one."""
+    """``design_report`` of each baseline that has one, in its module
+    ``heliafc.control.controllers.<name>`` or else in ``<name>_report`` there."""
     out: dict[str, Callable[[], str]] = {}
     for name in baselines():
-        try:
-            module = importlib.import_module(f"heliafc.control.controllers.{name}")
-        except ModuleNotFoundError:
-            continue
-        report = getattr(module, "design_report", None)
-        if callable(report):
-            out[name] = report
+        for module_name in (name, f"{name}_report"):
+            try:
+                module = importlib.import_module(f"heliafc.control.controllers.{module_name}")
+            except ModuleNotFoundError:
+                continue
+            report = getattr(module, "design_report", None)
+            if callable(report):
+                out[name] = report
+                break
     return out
 
 
