@@ -12,8 +12,9 @@ import pytest
 from scipy import signal
 
 from heliafc import SimConfig, load_helicopter, load_scenario, simulate
-from heliafc.control.controllers import indi, indi_design, indi_report
+from heliafc.control.controllers import indi, indi_design
 from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_path
+from heliafc.experiments import indi_tuning
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M, pack_params
 from heliafc.model.plant import design_loads
@@ -321,15 +322,8 @@ def test_truth_plant_paper_scenario_runs() -> None:
     assert 0.0 < r.metrics["E_position_m"] < 0.1 and 0.0 < r.metrics["E_yaw_rad"] < 0.1
 
 
-def test_design_report_block_is_current() -> None:
-    block = read_block(DOC, indi_report.DESIGN_BLOCK)
-    assert block is not None, f"{DOC} lacks the block {indi_report.DESIGN_BLOCK!r}"
-    body = block.split("\n", 1)[1].strip("\n")  # without the stamp line
-    assert body == indi.design_report()
-
-
 def test_cutoff_block_row_of_the_default_is_current() -> None:
-    block = read_block(DOC, indi_report.CUTOFF_BLOCK)
-    assert block is not None
-    fresh = indi_report.cutoff_tradeoff((indi_design.DEFAULT_CUTOFF,)).splitlines()[-1]
+    block = read_block(DOC, indi_tuning.CUTOFF_BLOCK)
+    assert block is not None, f"{DOC} lacks the block {indi_tuning.CUTOFF_BLOCK!r}"
+    fresh = indi_tuning.cutoff_tradeoff((indi_design.DEFAULT_CUTOFF,)).splitlines()[-1]
     assert fresh in block.splitlines()

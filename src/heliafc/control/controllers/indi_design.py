@@ -238,7 +238,7 @@ def tuning_text(t: IndiTuning) -> str:
     lines = [
         '# Tuning of the baseline `indi` (docs/baselines.md, "indi: incremental nonlinear',
         "# dynamic inversion\"), written from the paper's bandwidths by",
-        "# `python -m heliafc.control.controllers.indi_report --write`;",
+        "# `python -m heliafc.experiments.indi_tuning --write`;",
         "# edit a copy and name it in a scenario's tunings to change it.",
     ]
     units = {

@@ -1,20 +1,12 @@
-"""Reports of ``indi``: the design numbers, the filter-cutoff trade-off, and the command
-that writes the tuning file and the generated blocks of docs/baselines.md.
-
-``python -m heliafc.control.controllers.indi_report --write`` rewrites the
-shipped tuning file; ``--record docs/baselines.md`` rewrites the blocks
-``baseline: indi`` (:func:`design_report`) and ``baseline: indi cutoff``
-(:func:`cutoff_tradeoff`).
+"""The design report of ``indi`` (the block ``baseline: indi`` of docs/baselines.md,
+written by ``python -m heliafc.experiments.compare.record``): gains, nominal poles,
+attitude law, synchronisation filter, control effectiveness. The filter-cutoff
+trade-off, which simulates, is :mod:`heliafc.experiments.indi_tuning`.
 """
 
 from __future__ import annotations
 
 import math
-import sys
-import tempfile
-from dataclasses import replace
-from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,30 +19,12 @@ from heliafc.control.controllers.indi_design import (
     design_tuning,
     filter_response,
     horizontal_poles,
-    tuning_text,
     vertical_poles,
-    write_tuning,
     yaw_poles,
 )
 
-if TYPE_CHECKING:
-    from heliafc.sim.config import SimConfig
+__all__ = ["design_report"]
 
-__all__ = [
-    "CUTOFFS",
-    "cutoff_tradeoff",
-    "design_report",
-    "main",
-    "record",
-    "tradeoff_config",
-]
-
-#: Cutoffs of the trade-off table, rad/s.
-CUTOFFS = (5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0)
-#: Block names in docs/baselines.md.
-DESIGN_BLOCK, CUTOFF_BLOCK = "baseline: indi", "baseline: indi cutoff"
-#: The command that writes both blocks.
-RECORD_COMMAND = "python -m heliafc.control.controllers.indi_report --record docs/baselines.md"
 _RATES = (1000.0, 100.0)  # Hz, sample rates the report shows the filter at
 
 
@@ -147,99 +121,3 @@ def _white_noise_gain(b: np.ndarray, a: np.ndarray, n: int = 200_000) -> float:
     impulse = np.zeros(n)
     impulse[0] = 1.0
     return float(np.sum(signal.lfilter(b, a, impulse) ** 2))
-
-
-def tradeoff_config(disturbed: bool, duration: float = 20.0) -> SimConfig:
-    """The trade-off run on the design model: hover at the set-point with the paper's
-    accelerometer noise (variance 0.0231 per axis per sample, 1 kHz), and, when
-    ``disturbed``, a force step of 20 N per axis at 2 s and a moment step of 2 N m per
-    axis at 10 s (the kinds of Eq. 70 and 73, not the test scenarios' values)."""
-    from heliafc.model.disturbance import DisturbanceSpec
-    from heliafc.sim.config import SimConfig
-
-    dist = (
-        (
-            DisturbanceSpec("force_step", 2.0, (20.0, 20.0, 20.0)),
-            DisturbanceSpec("moment_step", 10.0, (2.0, 2.0, 2.0)),
-        )
-        if disturbed
-        else ()
-    )
-    return SimConfig(
-        controller="indi",
-        plant="design",
-        duration=duration,
-        initial_position=(0.0, 0.0, 0.0),
-        initial_yaw=0.0,
-        disturbances=dist,
-        accel_noise_variance=0.0231,
-        record_every=10,
-    )
-
-
-def cutoff_tradeoff(cutoffs: tuple[float, ...] = CUTOFFS, duration: float = 20.0) -> str:
-    """Markdown table: for each filter cutoff, the index E (72) and the input jitter under
-    the paper's noise alone, and E with the disturbances of :func:`tradeoff_config`."""
-    from heliafc.params import load_helicopter
-    from heliafc.sim.simulate import simulate
-
-    heli = load_helicopter("paper")
-    lines = [
-        "| cutoff, rad/s | noise only: E position, mm | E yaw, mrad | input std a1s, b1s, theta_M, theta_T, mrad | with steps: E position, mm | E yaw, mrad |",
-        "|---|---|---|---|---|---|",
-    ]
-    with tempfile.TemporaryDirectory() as tmp:
-        for c in cutoffs:
-            path = Path(tmp) / f"indi-{c:g}.toml"
-            path.write_text(tuning_text(replace(design_tuning(), filter_cutoff=float(c))))
-            row = [f"{c:g}"]
-            for disturbed in (False, True):
-                cfg = replace(tradeoff_config(disturbed, duration), tunings=(("indi", str(path)),))
-                r = simulate(heli, cfg)
-                if r.status.value != "ok":  # no index for a run that did not hold
-                    row += [r.status.value] * (3 if not disturbed else 2)
-                    continue
-                row += [
-                    f"{1e3 * r.metrics['E_position_m']:.3f}",
-                    f"{1e3 * r.metrics['E_yaw_rad']:.3f}",
-                ]
-                if not disturbed:
-                    std = 1e3 * np.std(r.inputs, axis=0)
-                    row.append(", ".join(f"{s:.3f}" for s in std))
-            lines.append("| " + " | ".join(row) + " |")
-    return "\n".join(lines)
-
-
-def record(doc: str | Path) -> None:
-    """Rewrite the blocks ``baseline: indi`` and ``baseline: indi cutoff`` of ``doc``."""
-    from heliafc.support.provenance import git_revision, package_version
-    from heliafc.support.text import stamp_line, update_block
-
-    detail = f"heliafc {package_version()}, git {git_revision() or 'unknown'}"
-    stamp = stamp_line(RECORD_COMMAND, detail)
-    update_block(doc, DESIGN_BLOCK, f"{stamp}\n\n{design_report()}")
-    update_block(doc, CUTOFF_BLOCK, f"{stamp}\n\n{cutoff_tradeoff()}")
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m heliafc.control.controllers.indi_report [--write] [--record DOC]``."""
-    import argparse
-
-    from heliafc.control.controllers.tuning import shipped_tuning_path
-
-    parser = argparse.ArgumentParser(prog="python -m heliafc.control.controllers.indi_report")
-    parser.add_argument("--write", action="store_true", help="rewrite the shipped tuning file")
-    parser.add_argument("--record", metavar="DOC", help="rewrite the generated blocks of DOC")
-    args = parser.parse_args(argv)
-    if args.write:
-        path = shipped_tuning_path("indi")
-        write_tuning(path)
-        print(f"wrote {path}")
-    if args.record:
-        record(args.record)
-        print(f"updated {args.record}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
