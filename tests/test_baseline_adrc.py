@@ -252,3 +252,14 @@ def test_bad_tuning_names_the_file_and_field(tmp_path: Path) -> None:
     )
     with pytest.raises(ValueError, match=r"adrc\.toml: field 'eso_input' must be one of"):
         prepare(HELI, SimConfig(**QUIET, tunings=(("adrc", str(bad)),)))
+
+
+def test_design_report_block_is_current() -> None:
+    from heliafc.control.controllers import adrc_report
+    from heliafc.support.text import read_block
+
+    doc = Path(__file__).resolve().parents[1] / "docs" / "baselines.md"
+    block = read_block(doc, "baseline: adrc")
+    assert block is not None
+    body = block.split("\n", 1)[1].strip("\n")  # without the stamp line
+    assert body == adrc_report.design_report()

@@ -22,6 +22,7 @@ from heliafc.control.controllers.interface import (
     ControllerSpec,
 )
 from heliafc.control.controllers.lqr import lqr_build
+from heliafc.control.controllers.pid import pid_build
 from heliafc.control.controllers.trim import trim_build
 
 __all__ = [
@@ -77,6 +78,12 @@ REGISTRY: dict[str, ControllerSpec] = {
             codes.ADRC,
             "linear ADRC: extended state observers on the feedback-linearized chains (Eq. 19)",
             adrc_build,
+        ),
+        ControllerSpec(
+            "pid",
+            codes.PID,
+            "cascaded PID of flight firmware: position, velocity, attitude and rate loops",
+            pid_build,
         ),
         ControllerSpec(
             "lqr",

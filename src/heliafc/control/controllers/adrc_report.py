@@ -25,7 +25,15 @@ from heliafc.control.controllers.adrc_design import (
     observer_gains,
 )
 
-__all__ = ["RECORD_COMMAND", "TRADEOFF_RATIOS", "design_report", "record", "tradeoff_rows"]
+__all__ = [
+    "RECORD_COMMAND",
+    "TRADEOFF_RATIOS",
+    "design_report",
+    "record",
+    "noise_rows",
+    "thrust_belief_rows",
+    "tradeoff_report",
+]
 
 #: The command that writes the block (named in docs/baselines.md).
 RECORD_COMMAND = "python -m heliafc.control.controllers.adrc --record docs/baselines.md"
@@ -67,8 +75,36 @@ def _channel_rows(t: AdrcTuning) -> list[str]:
     return rows
 
 
-def tradeoff_rows(ratios: Sequence[float] = TRADEOFF_RATIOS) -> list[str]:
-    """Rows of the trade-off table: per k, the noise gains and E on the paper's experiments."""
+def noise_rows(ratios: Sequence[float] = TRADEOFF_RATIOS) -> list[str]:
+    """Per k: observer bandwidths, input-gain ranges and noise gains of the sampled loop."""
+    from heliafc.params import load_helicopter
+
+    heli = load_helicopter("paper")
+    b, sa = heli.body, heli.simplified_aero
+    a1s_per_v = b.Iyy / (heli.g * abs(sa.S_M1))  # hover: M = -Iyy v / g, a1s = M / S_M1
+    tail_per_v = b.Izz / abs(sa.S_N2 * sa.S_TT1)  # hover: N = Izz v, Eq. (31)
+    rows = []
+    for k in ratios:
+        t = dataclasses.replace(design_tuning(), observer_ratio=float(k))
+        gp, vp = noise_gains(POSITION_ORDER, t.omega_c_position, t.omega_o_position, PERIOD)
+        gy, vy = noise_gains(YAW_ORDER, t.omega_c_yaw, t.omega_o_yaw, PERIOD)
+        mp = gain_margins(POSITION_ORDER, t.omega_c_position, t.omega_o_position, PERIOD)
+        my = gain_margins(YAW_ORDER, t.omega_c_yaw, t.omega_o_yaw, PERIOD)
+        cells = [
+            f"{k:g}",
+            f"{t.omega_o_position:.3g} / {t.omega_o_yaw:.3g}",
+            f"{mp[0]:.2f}-{mp[1]:.2f} / {my[0]:.2f}-{my[1]:.2f}",
+            f"{gp:.3f} / {gy:.3f}",
+            f"{math.degrees(vp * a1s_per_v * 1e-3):.3g} / "
+            f"{math.degrees(vy * tail_per_v * 1e-3):.3g}",
+        ]
+        rows.append("| " + " | ".join(cells) + " |")
+    return rows
+
+
+def tradeoff_report(ratios: Sequence[float] = TRADEOFF_RATIOS) -> str:
+    """The simulated side of the trade-off: per k, E on two of the paper's experiments on
+    the truth model (two rotor models), the paper's noise included."""
     from heliafc.control.controllers.adrc_design import tuning_text
     from heliafc.experiments.scenario.load import load_scenario
     from heliafc.params import load_helicopter
@@ -76,27 +112,20 @@ def tradeoff_rows(ratios: Sequence[float] = TRADEOFF_RATIOS) -> list[str]:
     from heliafc.sim.status import Status
 
     heli = load_helicopter("paper")
-    b, sa = heli.body, heli.simplified_aero
-    a1s_per_v = b.Iyy / (heli.g * abs(sa.S_M1))  # hover: M = -Iyy v / g, a1s = M / S_M1
-    tail_per_v = b.Izz / abs(sa.S_N2 * sa.S_TT1)  # hover: N = Izz v, Eq. (31)
-    rows = []
+    lines = [
+        "E: the position index of Eq. (72), m, on the truth model, the scenario's set-up "
+        "(the paper's accelerometer noise included, which `adrc` does not read), per "
+        "observer ratio k.",
+        "",
+        "| k | " + " | ".join(f"E {s} ({r})" for s, r in TRADEOFF_RUNS) + " |",
+        "|" + "---|" * (1 + len(TRADEOFF_RUNS)),
+    ]
     with tempfile.TemporaryDirectory() as tmp:
         for k in ratios:
-            t = dataclasses.replace(design_tuning(), observer_ratio=float(k))
             path = Path(tmp) / f"adrc_{k:g}.toml"
+            t = dataclasses.replace(design_tuning(), observer_ratio=float(k))
             path.write_text(tuning_text(t), encoding="utf-8")
-            gp, vp = noise_gains(POSITION_ORDER, t.omega_c_position, t.omega_o_position, PERIOD)
-            gy, vy = noise_gains(YAW_ORDER, t.omega_c_yaw, t.omega_o_yaw, PERIOD)
-            mp = gain_margins(POSITION_ORDER, t.omega_c_position, t.omega_o_position, PERIOD)
-            my = gain_margins(YAW_ORDER, t.omega_c_yaw, t.omega_o_yaw, PERIOD)
-            cells = [
-                f"{k:g}",
-                f"{t.omega_o_position:.3g} / {t.omega_o_yaw:.3g}",
-                f"{mp[0]:.2f}-{mp[1]:.2f} / {my[0]:.2f}-{my[1]:.2f}",
-                f"{gp:.3f} / {gy:.3f}",
-                f"{math.degrees(vp * a1s_per_v * 1e-3):.3g} / "
-                f"{math.degrees(vy * tail_per_v * 1e-3):.3g}",
-            ]
+            cells = [f"{k:g}"]
             for scenario, rotor in TRADEOFF_RUNS:
                 cfg = dataclasses.replace(
                     load_scenario(scenario).sim_config("hinf"),
@@ -110,14 +139,33 @@ def tradeoff_rows(ratios: Sequence[float] = TRADEOFF_RATIOS) -> list[str]:
                 cells.append(
                     f"diverged at {r.t_end:.1f} s" if r.status is Status.DIVERGED else f"{e:.4f}"
                 )
-            rows.append("| " + " | ".join(cells) + " |")
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def thrust_belief_rows() -> list[str]:
+    """Per truth rotor model, at its hover trim: the thrust Eq. (30) gives at the trim's
+    collective (what T_M of the dynamic extension becomes) and the rotor's thrust."""
+    from heliafc.model.trim import hover_trim
+    from heliafc.params import load_helicopter
+
+    heli = load_helicopter("paper")
+    sa = heli.simplified_aero
+    rows = []
+    for rotor in ("bemt", "printed", "linear"):
+        trim = hover_trim(heli, "full", rotor)
+        believed = sa.S_TM1 * trim.inputs[2] + sa.S_TM2
+        rows.append(
+            f"| {rotor} | {trim.inputs[2]:.4f} | {believed:.4g} | {trim.T_M:.4g} | "
+            f"{trim.T_M / believed:.3f} |"
+        )
     return rows
 
 
 def design_report() -> str:
-    """The Markdown report: the rule's numbers, the observers, the trade-off (computed)."""
+    """The Markdown report: the rule's numbers, the observers, the noise side of the
+    trade-off, the truth model's input gain (computed, no simulation)."""
     t = design_tuning()
-    runs = " | ".join(f"E {s} ({r})" for s, r in TRADEOFF_RUNS)
     lines = [
         f"Tuning (`src/heliafc/data/tunings/adrc.toml`): omega_c = {t.omega_c_position:.4g} "
         f"rad/s (position), {t.omega_c_yaw:.4g} rad/s (yaw), the paper's bandwidths; "
@@ -136,21 +184,32 @@ def design_report() -> str:
         *_channel_rows(t),
         "",
         "Observer-bandwidth trade-off, k = omega_o / omega_c in both channels (position / "
-        "yaw). Noise: stationary RMS of the output error per unit RMS of white noise on the "
-        "measured output, and RMS of the cyclic a1s and of the tail collective theta_T per "
-        "1 mm and 1 mrad RMS of such noise, in the sampled nominal loop at hover. E: the "
-        "position index of Eq. (72), m, on the truth model with the paper's accelerometer "
-        "noise, which `adrc` does not read.",
+        "yaw): gain range as above; noise: stationary RMS of the output error per unit RMS of "
+        "white noise on the measured output, and RMS of the cyclic a1s and of the tail "
+        "collective theta_T per 1 mm and 1 mrad RMS of such noise, in the sampled nominal "
+        "loop at hover.",
         "",
-        f"| k | omega_o (rad/s) | gain range | output noise gain | a1s / theta_T (deg) | {runs} |",
-        "|" + "---|" * (5 + len(TRADEOFF_RUNS)),
-        *tradeoff_rows(),
+        "| k | omega_o (rad/s) | gain range | output noise gain | a1s / theta_T (deg) |",
+        "|---|---|---|---|---|",
+        *noise_rows(),
+        "",
+        "Input gain on the truth model: at its hover trim the collective theta_M makes the "
+        "design model's Eq. (30) thrust (which T_M follows) differ from the rotor's; the "
+        "moment columns of B (Eq. 18) scale with T_M, so the chains' true over assumed input "
+        "gain is their ratio, to set against the gain range above.",
+        "",
+        "| rotor | trim theta_M (rad) | Eq. (30) thrust (N) | rotor thrust (N) | ratio |",
+        "|---|---|---|---|---|",
+        *thrust_belief_rows(),
     ]
     return "\n".join(lines)
 
 
 def record(doc: Path) -> None:
-    """Write :func:`design_report` with its stamp line into the block "baseline: adrc"."""
+    """Write :func:`design_report` into the block "baseline: adrc" and
+    :func:`tradeoff_report` into "baseline: adrc tradeoff", each with its stamp line."""
     from heliafc.support.text import stamp_line, update_block
 
-    update_block(doc, "baseline: adrc", stamp_line(RECORD_COMMAND) + "\n\n" + design_report())
+    stamp = stamp_line(RECORD_COMMAND)
+    update_block(doc, "baseline: adrc", stamp + "\n\n" + design_report())
+    update_block(doc, "baseline: adrc tradeoff", stamp + "\n\n" + tradeoff_report())

@@ -4,7 +4,7 @@
 
 from __future__ import annotations
 
-__all__ = ["ADRC", "AFC_HINF", "HINF", "HINF_I", "INDI", "LQR", "TRIM"]
+__all__ = ["ADRC", "AFC_HINF", "HINF", "HINF_I", "INDI", "LQR", "PID", "TRIM"]
 
 TRIM = 0
 HINF = 1
@@ -12,4 +12,5 @@ AFC_HINF = 2
 HINF_I = 3
 INDI = 4
 ADRC = 5
+PID = 6
 LQR = 7

@@ -28,7 +28,7 @@ import numpy as np
 
 from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.adrc import adrc_update
-from heliafc.control.controllers.codes import ADRC, AFC_HINF, HINF, HINF_I, INDI, LQR, TRIM
+from heliafc.control.controllers.codes import ADRC, AFC_HINF, HINF, HINF_I, INDI, LQR, PID, TRIM
 from heliafc.control.controllers.hinf import (
     afc_hinf_update,
     hinf_output,
@@ -38,6 +38,7 @@ from heliafc.control.controllers.hinf import (
 from heliafc.control.controllers.hinf_i import hinf_i_update
 from heliafc.control.controllers.indi import indi_update
 from heliafc.control.controllers.lqr import lqr_update
+from heliafc.control.controllers.pid import pid_update
 from heliafc.control.controllers.trim import trim_output
 
 __all__ = ["controller_measure", "controller_output", "controller_update"]
@@ -81,6 +82,8 @@ def controller_update(
         return adrc_update(
             h, x, R, phi, theta, psi, ref, Pc, cp, xc, u_applied, u_cmd, work, B, work45
         )
+    if code == PID:
+        return pid_update(h, x, R, psi, ref, Pc, cp, xc, u_applied, u_cmd, work)
     if code == HINF_I:
         return hinf_i_update(h, x, R, phi, theta, psi, ref, Pc, cp, xc, u_cmd, work, B, work45)
     if code == LQR:
