@@ -15,8 +15,8 @@ from scipy.linalg import expm
 
 from heliafc.control.estimate import estimate_disturbance
 from heliafc.control.gains import PAPER_K1_AXIS, PAPER_K2
-from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.disturbance import DisturbanceSpec, pack_disturbances
+from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.layout import pack_params
 from heliafc.model.plant import DESIGN, ROTOR_LINEAR, plant_rhs
 from heliafc.model.rigid_body import euler_from_rot, euler_to_quat

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -41,7 +42,7 @@ def python_stage(ctx: Context) -> dict[str, Any]:
     cfg = headline_config(duration, controller="afc_hinf")
     samples = round(duration * float(cfg.control_rate or 0.0))
     out: dict[str, Any] = {"duration_s": duration, "samples": samples}
-    runs = {
+    runs: dict[str, Callable[[], Any]] = {
         "python_hold": lambda: simulate(h, cfg, controller=HoldHover()),
         "python_afc_hinf": lambda: simulate(h, cfg, controller=BuiltinController("afc_hinf")),
         "kernel_afc_hinf": functools.partial(simulate, h, cfg),
