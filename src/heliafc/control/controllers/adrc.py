@@ -244,8 +244,8 @@ def adrc_build(setup: ControllerSetup) -> ControllerData:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m heliafc.control.controllers.adrc``: write the tuning, print or record the
-    design report."""
+    """``python -m heliafc.control.controllers.adrc``: write the tuning file, print the design
+    report (``python -m heliafc.experiments.adrc_tuning --record`` records it)."""
     from heliafc.control.controllers import adrc_design, adrc_report
     from heliafc.control.controllers.tuning import shipped_tuning_path
 
@@ -260,9 +260,6 @@ def main(argv: list[str] | None = None) -> int:
         help="write the default tuning file (default: the shipped one)",
     )
     parser.add_argument("--report", action="store_true", help="print the design report")
-    parser.add_argument(
-        "--record", metavar="DOC.md", help="write the report into the block 'baseline: adrc'"
-    )
     args = parser.parse_args(argv)
     if args.write is not None:
         path = Path(args.write) if args.write else shipped_tuning_path("adrc")
@@ -270,9 +267,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"wrote {path}")
     if args.report:
         print(adrc_report.design_report())
-    if args.record:
-        adrc_report.record(Path(args.record))
-        print(f"recorded the block 'baseline: adrc' in {args.record}")
     return 0
 
 

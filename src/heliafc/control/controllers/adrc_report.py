@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -32,15 +31,12 @@ __all__ = [
     "record",
     "noise_rows",
     "thrust_belief_rows",
-    "tradeoff_report",
 ]
 
 #: The command that writes the block (named in docs/baselines.md).
-RECORD_COMMAND = "python -m heliafc.control.controllers.adrc --record docs/baselines.md"
+RECORD_COMMAND = "python -m heliafc.experiments.adrc_tuning --record docs/baselines.md"
 #: Observer ratios k of the trade-off table.
 TRADEOFF_RATIOS = (2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0)
-#: Scenarios and truth rotor models of the trade-off table (the paper's noise included).
-TRADEOFF_RUNS = (("exp2", "bemt"), ("exp4", "bemt"), ("exp2", "linear"), ("exp4", "linear"))
 #: Sample period of the report's numbers, s (the paper's 1 kHz).
 PERIOD = 1e-3
 
@@ -100,47 +96,6 @@ def noise_rows(ratios: Sequence[float] = TRADEOFF_RATIOS) -> list[str]:
         ]
         rows.append("| " + " | ".join(cells) + " |")
     return rows
-
-
-def tradeoff_report(ratios: Sequence[float] = TRADEOFF_RATIOS) -> str:
-    """The simulated side of the trade-off: per k, E on two of the paper's experiments on
-    the truth model (two rotor models), the paper's noise included."""
-    from heliafc.control.controllers.adrc_design import tuning_text
-    from heliafc.experiments.scenario.load import load_scenario
-    from heliafc.params import load_helicopter
-    from heliafc.sim.simulate import simulate
-    from heliafc.sim.status import Status
-
-    heli = load_helicopter("paper")
-    lines = [
-        "E: the position index of Eq. (72), m, on the truth model, the scenario's set-up "
-        "(the paper's accelerometer noise included, which `adrc` does not read), per "
-        "observer ratio k.",
-        "",
-        "| k | " + " | ".join(f"E {s} ({r})" for s, r in TRADEOFF_RUNS) + " |",
-        "|" + "---|" * (1 + len(TRADEOFF_RUNS)),
-    ]
-    with tempfile.TemporaryDirectory() as tmp:
-        for k in ratios:
-            path = Path(tmp) / f"adrc_{k:g}.toml"
-            t = dataclasses.replace(design_tuning(), observer_ratio=float(k))
-            path.write_text(tuning_text(t), encoding="utf-8")
-            cells = [f"{k:g}"]
-            for scenario, rotor in TRADEOFF_RUNS:
-                cfg = dataclasses.replace(
-                    load_scenario(scenario).sim_config("hinf"),
-                    controller="adrc",
-                    rotor=rotor,
-                    record_every=0,
-                    tunings=(("adrc", str(path)),),
-                )
-                r = simulate(heli, cfg)
-                e = r.metrics["E_position_m"]
-                cells.append(
-                    f"diverged at {r.t_end:.1f} s" if r.status is Status.DIVERGED else f"{e:.4f}"
-                )
-            lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
 
 
 def thrust_belief_rows() -> list[str]:
@@ -206,10 +161,7 @@ def design_report() -> str:
 
 
 def record(doc: Path) -> None:
-    """Write :func:`design_report` into the block "baseline: adrc" and
-    :func:`tradeoff_report` into "baseline: adrc tradeoff", each with its stamp line."""
+    """Write :func:`design_report` with its stamp line into the block "baseline: adrc"."""
     from heliafc.support.text import stamp_line, update_block
 
-    stamp = stamp_line(RECORD_COMMAND)
-    update_block(doc, "baseline: adrc", stamp + "\n\n" + design_report())
-    update_block(doc, "baseline: adrc tradeoff", stamp + "\n\n" + tradeoff_report())
+    update_block(doc, "baseline: adrc", stamp_line(RECORD_COMMAND) + "\n\n" + design_report())
