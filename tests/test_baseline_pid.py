@@ -12,6 +12,7 @@ import pytest
 
 from heliafc import SimConfig, load_helicopter, simulate
 from heliafc.control.controllers import controller_spec, pid, pid_design
+from heliafc.control.controllers.codes import carrier
 from heliafc.control.controllers.dispatch import controller_update
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_path
@@ -85,11 +86,11 @@ def _sample_map(run: object, cp: np.ndarray, X: np.ndarray, xc: np.ndarray) -> t
     applied = xc[pid.X_UPREV : pid.X_UPREV + 4].copy()  # no limits: applied = commanded
     h = r.steps_per_sample * r.config.dt  # type: ignore[attr-defined]
     work, B, W45 = np.zeros(WORK_SIZE), np.zeros((4, 4)), np.zeros((4, 5))
-    code = controller_spec("pid").code
+    ctrl = carrier(controller_spec("pid").code, cp)
     acc = np.zeros(6)
     Pc = r.Pc  # type: ignore[attr-defined]
     assert controller_update(
-        code, 0.0, h, X, R, phi, theta, psi, acc, ref, Pc, cp, xc, applied, u, work, B, W45
+        ctrl, 0.0, h, X, R, phi, theta, psi, acc, ref, Pc, xc, applied, u, work, B, W45
     )
     args = (r.ref0, r.ref_sines, r.dist)  # type: ignore[attr-defined]
     out, metrics = np.zeros((0, 1)), np.zeros(64)
@@ -234,6 +235,24 @@ def test_derivative_acts_on_the_measurement_only(tmp_path: Path) -> None:
     )
     r = simulate(HELI, replace(cfg, duration=30.0, disturbances=(FORCE, MOMENT)))
     assert r.status is Status.OK and r.metrics["final_position_error_m"] < 1e-6
+
+
+def test_paper_offset_overshoot_is_bounded_by_the_square_root_position_law(
+    tmp_path: Path,
+) -> None:
+    """From the paper's initial offset (1 m per axis, yaw 0.1 rad) on the design plant the
+    acceleration demand is far beyond the tilt limit; the square-root position law keeps
+    the overshoot of every axis under 20 % of the offset. With the linear position P
+    (accelerations 0) the same run passes the set-point by more than the offset, so the
+    check can fail."""
+    out = {}
+    for name, changes in (("sqrt", {}), ("linear", {"position_accel_xy": 0.0})):
+        path = _tuning_file(tmp_path, **changes)
+        r = simulate(HELI, SimConfig(**QUIET, duration=10.0, tunings=(("pid", path),)))
+        assert r.status is Status.OK
+        out[name] = np.max(-r.state[:, :3], axis=0)  # past the set-point 0, per axis
+    assert np.all(out["sqrt"] < 0.2)
+    assert np.max(out["linear"]) > 1.0
 
 
 # ------------------------------------------------------------------ statuses and files

@@ -9,7 +9,9 @@ Its inputs are grouped flat arrays with named layouts
   continuous mode, step counts, recording stride (``O_*``);
 - the reference (``ref0``, ``ref_sines``), disturbance ``dist`` and
   measurement noise ``noise`` tables;
-- the controller component: its parameters ``cp`` and initial state ``xc0``
+- the controller component: its parameters in their carrier ``ctrl`` (whose
+  type selects the controller at compile time, :mod:`heliafc.control.controllers.codes`)
+  and its initial state ``xc0``
   (:mod:`heliafc.control.controllers`);
 - outputs: ``out`` (rows x ``N_COLS``, columns ``C_*``) and ``metrics``
   (``N_METRICS``, entries ``M_*``).
@@ -45,7 +47,6 @@ from heliafc.sim.advance import (
 )
 from heliafc.sim.kernel_layout import (
     O_CONTINUOUS,
-    O_CTRL,
     O_PLANT,
     O_RECORD,
     O_ROTOR,
@@ -71,7 +72,7 @@ def _closed_loop_rhs(
     ref0: np.ndarray,
     ref_sines: np.ndarray,
     dist: np.ndarray,
-    cp: np.ndarray,
+    ctrl: tuple[np.ndarray],
     u_cmd: np.ndarray,
     u: np.ndarray,
     dX: np.ndarray,
@@ -84,7 +85,6 @@ def _closed_loop_rhs(
     work45: np.ndarray,
 ) -> bool:
     """Continuous mode: derivative of [plant (13), controller state]; False if singular."""
-    code = opts[O_CTRL]
     x = X[0:N_STATE]
     xc = X[N_STATE:]
     dxc = dX[N_STATE:]
@@ -92,14 +92,14 @@ def _closed_loop_rhs(
     phi, theta, psi = euler_from_rot(R)
     reference_at(ref0, ref_sines, t, ref)
     if not controller_output(
-        code, t, x, R, phi, theta, psi, ref, Pc, cp, xc, u_cmd, dxc, work, B, work45
+        ctrl, t, x, R, phi, theta, psi, ref, Pc, xc, u_cmd, dxc, work, B, work45
     ):
         return False
     saturate_inputs(P, opts[O_SATURATE] != 0, u_cmd, u)
     plant_rhs(t, X, u, P, opts[O_PLANT], opts[O_ROTOR], dist, wp, R, dX, acc)
     for i in range(6):
         acc[i] += noise_row[i]
-    controller_measure(code, t, x, R, phi, theta, acc, Pc, cp, xc, u, dxc, work)
+    controller_measure(ctrl, t, x, R, phi, theta, acc, Pc, xc, u, dxc, work)
     return True
 
 
@@ -115,7 +115,7 @@ def _run_continuous(
     ref_sines: np.ndarray,
     dist: np.ndarray,
     noise: np.ndarray,
-    cp: np.ndarray,
+    ctrl: tuple[np.ndarray],
     xc0: np.ndarray,
     out: np.ndarray,
     metrics: np.ndarray,
@@ -157,7 +157,7 @@ def _run_continuous(
             ref0,
             ref_sines,
             dist,
-            cp,
+            ctrl,
             u_cmd,
             u,
             ks[0],
@@ -193,7 +193,7 @@ def _run_continuous(
                 ref0,
                 ref_sines,
                 dist,
-                cp,
+                ctrl,
                 u_cmd,
                 u_stage,
                 ks[j],
@@ -232,7 +232,7 @@ def run_kernel(
     ref_sines: np.ndarray,
     dist: np.ndarray,
     noise: np.ndarray,
-    cp: np.ndarray,
+    ctrl: tuple[np.ndarray],
     xc0: np.ndarray,
     out: np.ndarray,
     metrics: np.ndarray,
@@ -246,9 +246,9 @@ def run_kernel(
     """
     if opts[O_CONTINUOUS] != 0:
         return _run_continuous(
-            P, Pc, opts, dt, x0, u0, ref0, ref_sines, dist, noise, cp, xc0, out, metrics
+            P, Pc, opts, dt, x0, u0, ref0, ref_sines, dist, noise, ctrl, xc0, out, metrics
         )
-    code, saturate = opts[O_CTRL], opts[O_SATURATE] != 0
+    saturate = opts[O_SATURATE] != 0
     n_steps, sps = opts[O_STEPS], opts[O_SPS]
     X = x0.copy()
     xc = xc0.copy()
@@ -278,7 +278,7 @@ def run_kernel(
             )
             reference_at(ref0, ref_sines, t, ref)
             if not controller_update(
-                code,
+                ctrl,
                 t,
                 h,
                 X,
@@ -289,7 +289,6 @@ def run_kernel(
                 acc_meas,
                 ref,
                 Pc,
-                cp,
                 xc,
                 u,
                 u_cmd,

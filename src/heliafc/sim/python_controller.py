@@ -22,7 +22,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from heliafc._jit import jit
 from heliafc.control.controllers import ControllerSetup, controller_spec
+from heliafc.control.controllers.codes import carrier
 from heliafc.control.controllers.dispatch import controller_update
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.layout import N_STATE, pack_params
@@ -101,6 +103,32 @@ class Measurement:
         return float(self.reference[11])
 
 
+@jit
+def _compiled_update(
+    ctrl: tuple[np.ndarray],
+    t: float,
+    h: float,
+    x: np.ndarray,
+    R: np.ndarray,
+    phi: float,
+    theta: float,
+    psi: float,
+    acc: np.ndarray,
+    ref: np.ndarray,
+    Pc: np.ndarray,
+    xc: np.ndarray,
+    u_applied: np.ndarray,
+    u_cmd: np.ndarray,
+    work: np.ndarray,
+    B: np.ndarray,
+    work45: np.ndarray,
+) -> bool:
+    """The compiled dispatch called from Python (one specialization per carrier type)."""
+    return controller_update(
+        ctrl, t, h, x, R, phi, theta, psi, acc, ref, Pc, xc, u_applied, u_cmd, work, B, work45
+    )
+
+
 class BuiltinController:
     """A registered controller as a Python controller object (for wrapping, testing, and
     driving the gymnasium environment with an expert policy).
@@ -114,7 +142,7 @@ class BuiltinController:
     def reset(self, setup: ControllerSetup) -> None:
         self.Pc = pack_params(setup.design)
         data = self.spec.build(setup)
-        self.cp, self.xc = data.params, data.state.copy()
+        self.ctrl, self.xc = carrier(self.spec.code, data.params), data.state.copy()
         self.h = float(setup.control_period or 0.0)
         self.initial_inputs = data.initial_inputs.copy()
         self.u_applied = data.initial_inputs.copy()
@@ -126,8 +154,8 @@ class BuiltinController:
 
     def update(self, t: float, m: Measurement) -> np.ndarray:
         phi, theta, psi = (float(v) for v in m.euler)
-        ok = controller_update(
-            self.spec.code,
+        ok = _compiled_update(
+            self.ctrl,
             t,
             self.h,
             m.state,
@@ -138,7 +166,6 @@ class BuiltinController:
             m.accel,
             m.reference,
             self.Pc,
-            self.cp,
             self.xc,
             self.u_applied,
             self.u_cmd,

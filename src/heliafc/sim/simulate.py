@@ -5,7 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 from heliafc.control.controllers import ControllerData, controller_spec
+from heliafc.control.controllers.codes import carrier
 from heliafc.params import Helicopter
+from heliafc.sim import kernel_layout as L
 from heliafc.sim.config import SimConfig
 from heliafc.sim.kernel import run_kernel
 from heliafc.sim.python_controller import simulate_python
@@ -71,7 +73,7 @@ def simulate(
         run.ref_sines,
         run.dist,
         run.noise,
-        data.params,
+        carrier(int(run.opts[L.O_CTRL]), data.params),
         data.state,
         run.out,
         run.metrics,
