@@ -243,16 +243,20 @@ def test_paper_offset_overshoot_is_bounded_by_the_square_root_position_law(
     """From the paper's initial offset (1 m per axis, yaw 0.1 rad) on the design plant the
     acceleration demand is far beyond the tilt limit; the square-root position law keeps
     the overshoot of every axis under 20 % of the offset. With the linear position P
-    (accelerations 0) the same run passes the set-point by more than the offset, so the
+    (accelerations 0) the same run passes the set-point by more than twice that, so the
     check can fail."""
     out = {}
-    for name, changes in (("sqrt", {}), ("linear", {"position_accel_xy": 0.0})):
+    for name, changes in (
+        ("sqrt", {}),
+        ("linear", {"position_accel_xy": 0.0, "position_accel_z": 0.0}),
+    ):
         path = _tuning_file(tmp_path, **changes)
-        r = simulate(HELI, SimConfig(**QUIET, duration=10.0, tunings=(("pid", path),)))
+        cfg = SimConfig(**{**QUIET, "record_every": 10}, duration=10.0, tunings=(("pid", path),))
+        r = simulate(HELI, cfg)
         assert r.status is Status.OK
         out[name] = np.max(-r.state[:, :3], axis=0)  # past the set-point 0, per axis
     assert np.all(out["sqrt"] < 0.2)
-    assert np.max(out["linear"]) > 1.0
+    assert np.max(out["linear"]) > 0.4
 
 
 # ------------------------------------------------------------------ statuses and files

@@ -1,6 +1,8 @@
 """``pid``: the cascaded PID of multicopter flight firmware, on the helicopter's inputs.
 
-Position P (reference-velocity feed-forward; the set-point speed limited) ->
+Position P, square-root shaped beyond its linear range (ArduPilot's
+``sqrt_controller``: the velocity set-point one can stop from at the stated
+acceleration; reference-velocity feed-forward; the set-point speed limited) ->
 velocity PID -> desired acceleration (reference acceleration and gravity
 feed-forward) -> thrust vector m (g e_z - a) (tilt limited, kept upward) ->
 desired attitude (body z along it, the reference heading) and collective thrust
@@ -25,7 +27,8 @@ d(v)/dt filtered (3), w of the last sample (3), d(w)/dt filtered (3), u_cmd of t
 last sample (4)]. Parameters ``cp``: per axis (x, y, z or roll, pitch, yaw) Kp_pos,
 Kp_v, Ki_v, Kd_v, cutoff_v, limit_v, K_att, Kp_w, Ki_w, Kd_w, cutoff_w, limit_w
 (3 each), the speed limits of the velocity set-point (3), then tan(max tilt),
-anti-windup on (1).
+anti-windup on (1), the accelerations of the square-root position law (horizontal,
+vertical; 0: linear).
 
 References
 ----------
@@ -69,8 +72,8 @@ __all__ = ["pid_build", "pid_parameters", "pid_update", "main"]
 # Offsets in ``cp`` (3 values each).
 C_KPOS, C_KPV, C_KIV, C_KDV, C_WFV, C_LIMV = 0, 3, 6, 9, 12, 15
 C_KATT, C_KPW, C_KIW, C_KDW, C_WFW, C_LIMW = 18, 21, 24, 27, 30, 33
-C_VMAX, C_TANTILT, C_AW = 36, 39, 40
-N_CP = 41
+C_VMAX, C_TANTILT, C_AW, C_ACC = 36, 39, 40, 41
+N_CP = 43
 # Offsets in ``xc``.
 X_STARTED, X_IV, X_IW, X_VPREV, X_DV, X_WPREV, X_DW, X_UPREV = 0, 1, 4, 7, 10, 13, 16, 19
 N_XC = 23
@@ -83,6 +86,20 @@ _W_EV, _W_EW, _W_F, _W_RD, _W_SAT = 0, 3, 6, 9, 18
 @jit
 def _sign(x: float) -> float:
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@jit
+def _sqrt_controller(e: float, k: float, a: float) -> float:
+    """Velocity set-point for the error ``e`` (ArduPilot's ``sqrt_controller``): ``k e``
+    while ``|e| <= a / k^2``, beyond it ``sqrt(2 a (|e| - a / (2 k^2)))`` with the sign of
+    ``e`` (continuous with its slope: the speed from which deceleration ``a`` stops at the
+    linear range). ``a <= 0``: linear."""
+    if a <= 0.0 or k <= 0.0:
+        return k * e
+    linear = a / (k * k)
+    if abs(e) <= linear:
+        return k * e
+    return math.copysign(math.sqrt(2.0 * a * (abs(e) - 0.5 * linear)), e)
 
 
 @jit
@@ -124,12 +141,17 @@ def pid_update(
     clip = work[_W_SAT : _W_SAT + 4]  # +1: clipped at the upper limit, -1: at the lower
     for i in range(4):
         clip[i] = _sign(xc[X_UPREV + i] - u_applied[i])
-    # position P with feed-forward, the velocity set-point limited (horizontal speed,
-    # vertical speed); velocity PID (derivative of the measurement), feed-forward
+    # position P (square-root beyond its linear range, the horizontal error as a vector)
+    # with feed-forward, the velocity set-point limited (horizontal speed, vertical
+    # speed); velocity PID (derivative of the measurement), feed-forward
     e_v = work[_W_EV : _W_EV + 3]
     F = work[_W_F : _W_F + 3]
-    for i in range(3):
-        e_v[i] = ref[4 + i] + cp[C_KPOS + i] * (ref[i] - x[i])  # the set-point, for now
+    ex, ey = ref[0] - x[0], ref[1] - x[1]
+    e_h = math.sqrt(ex * ex + ey * ey)
+    k_h = cp[C_KPOS] if e_h == 0.0 else _sqrt_controller(e_h, cp[C_KPOS], cp[C_ACC]) / e_h
+    e_v[0] = ref[4] + k_h * ex  # the set-point, for now
+    e_v[1] = ref[5] + k_h * ey
+    e_v[2] = ref[6] + _sqrt_controller(ref[2] - x[2], cp[C_KPOS + 2], cp[C_ACC + 1])
     speed = math.sqrt(e_v[0] * e_v[0] + e_v[1] * e_v[1])
     if speed > cp[C_VMAX]:
         e_v[0] *= cp[C_VMAX] / speed
@@ -238,6 +260,7 @@ def pid_parameters(tuning: PidTuning) -> np.ndarray:
     cp[C_LIMW : C_LIMW + 3] = (t.rate_i_limit_roll, t.rate_i_limit_pitch, t.rate_i_limit_yaw)
     cp[C_TANTILT] = math.tan(t.max_tilt)
     cp[C_AW] = 1.0 if t.anti_windup == "clamping" else 0.0
+    cp[C_ACC : C_ACC + 2] = (t.position_accel_xy, t.position_accel_z)
     return cp
 
 

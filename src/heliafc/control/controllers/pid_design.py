@@ -48,6 +48,7 @@ __all__ = [
     "FILTER_RATIO",
     "INTEGRAL_RATIO",
     "MAX_TILT",
+    "POSITION_ACCEL",
     "PidTuning",
     "RATE_FACTOR",
     "VELOCITY_FACTOR",
@@ -74,6 +75,11 @@ FILTER_RATIO = 4.0
 #: fairness rule asks for, and the design plant then limit-cycles after a 1 m step.
 MAX_TILT = math.radians(45.0)
 MAX_SPEED_XY, MAX_SPEED_Z = 12.0, 3.0
+#: Deceleration of the square-root position law, as a fraction of what the set-point
+#: limits allow (horizontal: g tan(max tilt); vertical: (1 - MIN_VERTICAL) g, the
+#: downward acceleration at the least thrust the law commands); the rest is the
+#: velocity loop's margin to track it.
+POSITION_ACCEL = 0.5
 #: Anti-windup modes: clamping (conditional integration and integrator limits), none.
 ANTI_WINDUP = ("clamping", "none")
 
@@ -115,6 +121,8 @@ class PidTuning:
     max_speed_xy: float
     max_speed_z: float
     max_tilt: float
+    position_accel_xy: float
+    position_accel_z: float
     anti_windup: str = "clamping"
 
     def __post_init__(self) -> None:
@@ -257,6 +265,7 @@ def poles(t: PidTuning, g: float) -> dict[str, np.ndarray]:
 
 def design_tuning() -> PidTuning:
     """The tuning rule of the module docstring on the paper's helicopter."""
+    from heliafc.control.controllers.pid import MIN_VERTICAL
     from heliafc.control.controllers.tuning import paper_bandwidths
     from heliafc.params import load_helicopter
 
@@ -275,6 +284,8 @@ def design_tuning() -> PidTuning:
         "max_speed_xy": MAX_SPEED_XY,
         "max_speed_z": MAX_SPEED_Z,
         "max_tilt": MAX_TILT,
+        "position_accel_xy": POSITION_ACCEL * g * math.tan(MAX_TILT),
+        "position_accel_z": POSITION_ACCEL * (1.0 - MIN_VERTICAL) * g,
     }
     unit = {**_horizontal_gains(1.0), **_vertical_gains(1.0), **_yaw_gains(1.0), **limits}
     slow = {k: float(np.min(np.abs(v))) for k, v in poles(PidTuning(**unit), g).items()}
@@ -291,6 +302,8 @@ def _unit(name: str) -> str:
         return "rad"
     if name.startswith("max_speed"):
         return "m/s"
+    if name.startswith("position_accel"):
+        return "m/s^2"
     if "limit" in name:
         return "m/s^2" if name.startswith("velocity") else "rad/s^2"
     if "cutoff" in name:

@@ -75,7 +75,10 @@ def design_report() -> str:
         f"{INTEGRAL_RATIO:g}, Kd = {DERIVATIVE_GAIN:g}, derivative filters at "
         f"{FILTER_RATIO:g} times the loop's bandwidth; one scale per channel so that the "
         f"slowest pole of the hover model is the paper's bandwidth ({w_pos:.4g} rad/s "
-        f"position, {w_yaw:.4g} rad/s yaw). Tuning: `src/heliafc/data/tunings/pid.toml`.",
+        f"position, {w_yaw:.4g} rad/s yaw). Beyond its linear range the position P is "
+        f"square-root shaped at {t.position_accel_xy:.4g} m/s^2 horizontally and "
+        f"{t.position_accel_z:.4g} m/s^2 vertically (the linearization, hence the poles, "
+        f"unchanged). Tuning: `src/heliafc/data/tunings/pid.toml`.",
         "",
         "| loop | P | I | D | derivative cutoff (rad/s) | integrator limit |",
         "|---|---|---|---|---|---|",
