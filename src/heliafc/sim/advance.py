@@ -208,43 +208,6 @@ def plant_step(
     return check_state(X, R)
 
 
-@jit
-def _advance(
-    P: np.ndarray,
-    opts: np.ndarray,
-    dt: float,
-    k0: int,
-    k1: int,
-    X: np.ndarray,
-    u: np.ndarray,
-    ref0: np.ndarray,
-    ref_sines: np.ndarray,
-    dist: np.ndarray,
-    acc_meas: np.ndarray,
-    out: np.ndarray,
-    metrics: np.ndarray,
-    n_rec: int,
-    ks: np.ndarray,
-    Xs: np.ndarray,
-    wp: np.ndarray,
-    R: np.ndarray,
-    acc: np.ndarray,
-    ref: np.ndarray,
-) -> tuple[int, int, float]:
-    """Steps ``k0`` .. ``k1 - 1`` of the plant with ``u`` held: metrics and recording at
-    each step's start, then one RK4 step. Returns (status, rows recorded, time reached)."""
-    plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
-    for k in range(k0, k1):
-        t = k * dt
-        n_rec = record_step(
-            k, t, X, u, acc_meas, ref0, ref_sines, record_every, out, metrics, n_rec, R, ref
-        )
-        status = plant_step(P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, R, acc)
-        if status != ST_OK:
-            return status, n_rec, (k + 1) * dt
-    return ST_OK, n_rec, k1 * dt
-
-
 @jit_inline
 def measure(
     P: np.ndarray,
@@ -284,31 +247,23 @@ def advance_held(
     metrics: np.ndarray,
     n_rec: int,
 ) -> tuple[int, int, float]:
-    """The plant over steps ``k0`` .. ``k1 - 1`` with the inputs ``u`` held (entry point
-    for controllers outside the kernel: Python controllers, the gymnasium environment)."""
-    ks = np.zeros((4, N_STATE))
-    return _advance(
-        P,
-        opts,
-        dt,
-        k0,
-        k1,
-        X,
-        u,
-        ref0,
-        ref_sines,
-        dist,
-        acc_meas,
-        out,
-        metrics,
-        n_rec,
-        ks,
-        np.zeros(N_STATE),
-        np.zeros(9),
-        np.zeros((3, 3)),
-        np.zeros(6),
-        np.zeros(18),
-    )
+    """The plant over steps ``k0`` .. ``k1 - 1`` with the inputs ``u`` held: metrics and
+    recording at each step's start, then one RK4 step (:func:`plant_step`, as in the
+    kernel's sampled loop). The entry point for controllers outside the kernel (Python
+    controllers, the gymnasium environment). Returns (status, rows recorded, time reached).
+    """
+    plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
+    ks, Xs, wp = np.zeros((4, N_STATE)), np.zeros(N_STATE), np.zeros(9)
+    R, acc, ref = np.zeros((3, 3)), np.zeros(6), np.zeros(18)
+    for k in range(k0, k1):
+        t = k * dt
+        n_rec = record_step(
+            k, t, X, u, acc_meas, ref0, ref_sines, record_every, out, metrics, n_rec, R, ref
+        )
+        status = plant_step(P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, R, acc)
+        if status != ST_OK:
+            return status, n_rec, (k + 1) * dt
+    return ST_OK, n_rec, k1 * dt
 
 
 @jit

@@ -242,7 +242,8 @@ def run_kernel(
     Sampled mode: every ``opts[O_SPS]`` RK4 steps the controller measures the
     accelerations (plant right-hand side at the held inputs plus the sample's
     noise row), updates its state and sets new inputs, held until the next
-    sample (:func:`_advance`). Continuous mode: :func:`_run_continuous`.
+    sample (:func:`heliafc.sim.advance.plant_step` per step). Continuous mode:
+    :func:`_run_continuous`.
     """
     if opts[O_CONTINUOUS] != 0:
         return _run_continuous(
