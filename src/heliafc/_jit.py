@@ -10,7 +10,8 @@ compiled, not those of the functions it calls from other modules; a kernel
 compiled before a controller module changed would keep the old controller.
 Every heliafc function is therefore cached in a directory named by a hash of
 all of the package's sources (``<package>/__pycache__/numba/<hash>``, or
-``$HELIAFC_NUMBA_CACHE/<hash>``): any source change starts a fresh cache, and
+``<root>/<hash>`` with the root ``$HELIAFC_NUMBA_CACHE`` or numba's own
+``$NUMBA_CACHE_DIR``): any source change starts a fresh cache, and
 caches of other versions unused for an hour are removed.
 """
 
@@ -43,7 +44,11 @@ def _source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
-_CACHE_ROOT = Path(os.environ.get("HELIAFC_NUMBA_CACHE") or _PACKAGE / "__pycache__" / "numba")
+_CACHE_ROOT = Path(
+    os.environ.get("HELIAFC_NUMBA_CACHE")
+    or os.environ.get("NUMBA_CACHE_DIR")
+    or _PACKAGE / "__pycache__" / "numba"
+)
 #: Where the compiled functions are cached (see the module docstring).
 CACHE_DIR = str(_CACHE_ROOT / _source_hash())
 #: Caches of other source versions untouched for this long are removed, s.
