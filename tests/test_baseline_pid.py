@@ -263,8 +263,8 @@ def test_paper_offset_overshoot_is_bounded_by_the_square_root_position_law(
 
 
 def test_divergence_gives_a_status_not_a_crash() -> None:
-    """At 100 Hz the rate loop (hundreds of rad/s) is far beyond the sample rate."""
-    r = simulate(HELI, SimConfig(**QUIET, duration=5.0, control_rate=100.0))
+    """At 50 Hz the rate loop (above 100 rad/s) is far beyond the sample rate."""
+    r = simulate(HELI, SimConfig(**QUIET, duration=5.0, control_rate=50.0))
     assert r.status is Status.DIVERGED
     assert 0.0 < r.t_end < 5.0 and r.reason
 

@@ -62,7 +62,10 @@ __all__ = [
 ]
 
 #: Bandwidth ratios of the loops: velocity / position, attitude / velocity, rate / attitude.
-VELOCITY_FACTOR, ATTITUDE_FACTOR, RATE_FACTOR = 3.0, 3.0, 3.0
+#: The rate loop only 2 times the attitude loop: at 3 (roll/pitch rate loop ~212 rad/s)
+#: the truth model's rotor, whose moments the design model takes as instantaneous,
+#: diverges on the `linear` and `printed` rotors, whose moment gain is the design's.
+VELOCITY_FACTOR, ATTITUDE_FACTOR, RATE_FACTOR = 3.0, 3.0, 2.0
 #: A PI zero a quarter of the loop's bandwidth: Ki = omega^2 / INTEGRAL_RATIO.
 INTEGRAL_RATIO = 4.0
 #: Derivative gain (dimensionless: the fraction of the measured acceleration fed back).
