@@ -27,7 +27,8 @@ __all__ = ["HoldHover", "python_section", "python_stage"]
 
 
 class HoldHover:
-    """A Python controller that holds the design model's hover inputs (no control work)."""
+    """A Python controller that holds the design model's hover inputs (no control work; on
+    the bemt truth model the vehicle then leaves the envelope: the samples it ran count)."""
 
     def reset(self, setup: ControllerSetup) -> None:
         self.u = np.array(setup.hover_inputs, dtype=float)
@@ -40,8 +41,8 @@ def python_stage(ctx: Context) -> dict[str, Any]:
     """Per-sample cost of the Python loop, with and without a controller call."""
     h, duration, repeat = ctx.helicopter, ctx.plan.headline_s, ctx.plan.repeat
     cfg = headline_config(duration, controller="afc_hinf")
-    samples = round(duration * float(cfg.control_rate or 0.0))
-    out: dict[str, Any] = {"duration_s": duration, "samples": samples}
+    rate = float(cfg.control_rate or 0.0)
+    out: dict[str, Any] = {"duration_s": duration}
     runs: dict[str, Callable[[], Any]] = {
         "python_hold": lambda: simulate(h, cfg, controller=HoldHover()),
         "python_afc_hinf": lambda: simulate(h, cfg, controller=BuiltinController("afc_hinf")),
@@ -52,8 +53,14 @@ def python_stage(ctx: Context) -> dict[str, Any]:
     simulate(h, warm)
     for name, fn in runs.items():
         ctx.progress(name)
-        walls, _ = timed(fn, repeat)
-        out[name] = {**stats(walls), "per_sample_us": min(walls) / samples * 1e6}
+        walls, res = timed(fn, repeat)
+        samples = max(1, round(res.t_end * rate))  # a run that ends early has fewer samples
+        out[name] = {
+            **stats(walls),
+            "samples": samples,
+            "status": res.status.value,
+            "per_sample_us": min(walls) / samples * 1e6,
+        }
     return out
 
 
@@ -68,10 +75,13 @@ def python_section(res: dict[str, Any]) -> list[str]:
     lines = [
         f"### Controllers written in Python (exp3, bemt, {p['duration_s']:g} s at 1 kHz)",
         "",
-        "| loop | best run | per sample |",
-        "|---|---|---|",
+        "| loop | best run | samples | status | per sample |",
+        "|---|---|---|---|---|",
     ]
     for label, key in rows:
         e = p[key]
-        lines.append(f"| {label} | {e['best_s']:.3g} s | {e['per_sample_us']:.3g} us |")
+        lines.append(
+            f"| {label} | {e['best_s']:.3g} s | {e['samples']} | {e['status']} "
+            f"| {e['per_sample_us']:.3g} us |"
+        )
     return [*lines, ""]
