@@ -32,9 +32,7 @@ Eq. (14)-(19), (31)-(34).
 
 from __future__ import annotations
 
-import argparse
 import sys
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -247,27 +245,10 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m heliafc.control.controllers.adrc``: write the tuning file, print the design
     report (``python -m heliafc.experiments.adrc_tuning --record`` records it)."""
     from heliafc.control.controllers import adrc_design, adrc_report
-    from heliafc.control.controllers.tuning import shipped_tuning_path
+    from heliafc.control.controllers.tuning import tuning_cli
 
-    parser = argparse.ArgumentParser(
-        prog="python -m heliafc.control.controllers.adrc", description=main.__doc__
-    )
-    parser.add_argument(
-        "--write",
-        nargs="?",
-        const="",
-        metavar="PATH",
-        help="write the default tuning file (default: the shipped one)",
-    )
-    parser.add_argument("--report", action="store_true", help="print the design report")
-    args = parser.parse_args(argv)
-    if args.write is not None:
-        path = Path(args.write) if args.write else shipped_tuning_path("adrc")
-        adrc_design.write_tuning(path)
-        print(f"wrote {path}")
-    if args.report:
-        print(adrc_report.design_report())
-    return 0
+    prog = "python -m heliafc.control.controllers.adrc"
+    return tuning_cli("adrc", prog, adrc_design.write_tuning, adrc_report.design_report, argv)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,6 @@ bandwidth, writes the tuning (default: the shipped
 
 from __future__ import annotations
 
-import argparse
 import sys
 import tomllib
 from collections.abc import Sequence
@@ -108,23 +107,11 @@ def design_report() -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m heliafc.control.controllers.lqr_tuning [--write [PATH]]``: print the report."""
-    parser = argparse.ArgumentParser(
-        prog="python -m heliafc.control.controllers.lqr_tuning",
-        description="LQR baseline: tuning and design report",
-    )
-    parser.add_argument(
-        "--write",
-        nargs="?",
-        const="",
-        metavar="PATH",
-        help="run the design and write the tuning (default: the shipped file)",
-    )
-    args = parser.parse_args(argv)
-    if args.write is not None:
-        print(f"wrote {write_tuning(Path(args.write) if args.write else None)}")
-    print(design_report())
-    return 0
+    """``python -m heliafc.control.controllers.lqr_tuning [--write [PATH]] [--report]``."""
+    from heliafc.control.controllers.tuning import tuning_cli
+
+    prog = "python -m heliafc.control.controllers.lqr_tuning"
+    return tuning_cli("lqr", prog, write_tuning, design_report, argv)
 
 
 if __name__ == "__main__":

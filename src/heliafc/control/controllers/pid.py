@@ -38,10 +38,8 @@ Hagglund (2006); He and Han (2010), Eq. (30), (31), (75).
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -282,33 +280,12 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m heliafc.control.controllers.pid``: write the tuning, print or record the
     design report."""
     from heliafc.control.controllers import pid_design, pid_report
-    from heliafc.control.controllers.tuning import shipped_tuning_path
+    from heliafc.control.controllers.tuning import tuning_cli
 
-    parser = argparse.ArgumentParser(
-        prog="python -m heliafc.control.controllers.pid", description=main.__doc__
+    prog = "python -m heliafc.control.controllers.pid"
+    return tuning_cli(
+        "pid", prog, pid_design.write_tuning, pid_report.design_report, argv, pid_report.record
     )
-    parser.add_argument(
-        "--write",
-        nargs="?",
-        const="",
-        metavar="PATH",
-        help="write the default tuning file (default: the shipped one)",
-    )
-    parser.add_argument("--report", action="store_true", help="print the design report")
-    parser.add_argument(
-        "--record", metavar="DOC.md", help="write the report into the block 'baseline: pid'"
-    )
-    args = parser.parse_args(argv)
-    if args.write is not None:
-        path = Path(args.write) if args.write else shipped_tuning_path("pid")
-        pid_design.write_tuning(path)
-        print(f"wrote {path}")
-    if args.report:
-        print(pid_report.design_report())
-    if args.record:
-        pid_report.record(Path(args.record))
-        print(f"recorded the block 'baseline: pid' in {args.record}")
-    return 0
 
 
 if __name__ == "__main__":

@@ -15,8 +15,10 @@ run may name its own file per controller (``SimConfig.tunings``).
 
 from __future__ import annotations
 
+import argparse
 import math
 import tomllib
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -27,7 +29,7 @@ import numpy as np
 if TYPE_CHECKING:
     from heliafc.sim.config import SimConfig
 
-__all__ = ["load_tuning", "paper_bandwidths", "shipped_tuning_path", "tuning_path"]
+__all__ = ["load_tuning", "paper_bandwidths", "shipped_tuning_path", "tuning_cli", "tuning_path"]
 
 
 @lru_cache(maxsize=1)
@@ -92,3 +94,45 @@ def _read(path: str, mtime: int, required: tuple[str, ...]) -> dict[str, Any]:
             ):
                 raise ValueError(f"{path}: field '{key}' must hold finite numbers, got {v!r}")
     return data
+
+
+def tuning_cli(
+    controller: str,
+    prog: str,
+    write: Callable[[Path], object],
+    report: Callable[[], str],
+    argv: Sequence[str] | None = None,
+    record: Callable[[Path], object] | None = None,
+) -> int:
+    """The command line of a baseline's design: ``--write [PATH]`` runs the design and writes
+    the tuning file (default: the shipped one), ``--report`` prints the design report (also
+    printed when no option is given), ``--record DOC.md`` (when ``record`` is given) writes
+    it into the doc's block ``baseline: <controller>``."""
+    parser = argparse.ArgumentParser(
+        prog=prog, description=f"{controller} baseline: tuning file and design report"
+    )
+    parser.add_argument(
+        "--write",
+        nargs="?",
+        const="",
+        metavar="PATH",
+        help="run the design and write the tuning file (default: the shipped one)",
+    )
+    parser.add_argument("--report", action="store_true", help="print the design report")
+    if record is not None:
+        parser.add_argument(
+            "--record",
+            metavar="DOC.md",
+            help=f"write the report into the block 'baseline: {controller}'",
+        )
+    args = parser.parse_args(argv)
+    if args.write is not None:
+        path = Path(args.write) if args.write else shipped_tuning_path(controller)
+        write(path)
+        print(f"wrote {path}")
+    if record is not None and args.record:
+        record(Path(args.record))
+        print(f"recorded the block 'baseline: {controller}' in {args.record}")
+    if args.report or (args.write is None and not getattr(args, "record", None)):
+        print(report())
+    return 0
