@@ -24,6 +24,7 @@ from heliafc.control.hinf import (
     verify,
     yaw_channel,
 )
+from heliafc.control.hinf.synthesis import _lmi55
 
 POS = position_channel()
 YAW = yaw_channel()
@@ -173,7 +174,7 @@ def test_lmi55_is_the_bounded_real_lemma() -> None:
         X = np.asarray(gamma**2 * np.linalg.inv(2.0 * P), dtype=np.float64)
         W = K @ X
         As = ch.A + ch.shift * np.eye(ch.n)
-        L = hinf._lmi55(As, ch.B, ch.C, ch.D, X, W, gamma)
+        L = _lmi55(As, ch.B, ch.C, ch.D, X, W, gamma)
         assert np.max(np.linalg.eigvalsh(L)) <= 1e-9 * np.max(np.abs(L))
 
 
