@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from heliafc.control.controllers import codes
 from heliafc.control.controllers.adrc import adrc_build
-from heliafc.control.controllers.hinf import hinf_build
+from heliafc.control.controllers.hinf_build import hinf_build
 from heliafc.control.controllers.hinf_i import hinf_i_build
 from heliafc.control.controllers.indi import indi_build
 from heliafc.control.controllers.interface import (

@@ -24,7 +24,8 @@ import dataclasses
 
 import numpy as np
 
-from heliafc.control.controllers.hinf import afc_matrices, fl_hinf_inputs, gains_stamp
+from heliafc.control.controllers.hinf import fl_hinf_inputs
+from heliafc.control.controllers.hinf_build import afc_matrices, gains_stamp
 from heliafc.control.controllers.trim import trim_output
 from heliafc.control.estimate import estimate_disturbance
 from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO
@@ -230,7 +231,7 @@ class SampledLoop(ClosedLoop):
     At each sample t_k = k h the controller measures the accelerations (plant
     right-hand side at the inputs held since the last sample), updates the AFC
     prefilter with the exact zero-order-hold (Phi, Gamma) of
-    :func:`~heliafc.control.controllers.hinf.afc_matrices`, updates T_M, T_M' with
+    :func:`~heliafc.control.controllers.hinf_build.afc_matrices`, updates T_M, T_M' with
     T_M'' held over the sample, and sets new inputs held until t_{k+1}; in
     between, only the plant is integrated (what ``simulate`` computes with
     ``control_rate`` set, without noise).
