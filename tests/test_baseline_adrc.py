@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baseline_helpers import StateRecorder, tuning_file
 from heliafc import SimConfig, load_helicopter, simulate
 from heliafc.control.controllers import adrc, adrc_design, controller_spec
 from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_path
 from heliafc.model.disturbance import DisturbanceSpec
-from heliafc.sim.python_controller import BuiltinController
 from heliafc.sim.simulate import prepare
 from heliafc.sim.status import ExitReason, Status
 
@@ -26,22 +26,7 @@ MOMENT = DisturbanceSpec("moment_step", 1.0, (1.0, -1.5, 2.0))
 
 
 def _tuning_file(tmp_path: Path, **changes: object) -> str:
-    path = tmp_path / "adrc.toml"
-    path.write_text(adrc_design.tuning_text(replace(adrc_design.design_tuning(), **changes)))
-    return str(path)
-
-
-class _Recorder(BuiltinController):
-    """The compiled ``adrc`` update driven from Python, keeping its state after each sample."""
-
-    def __init__(self) -> None:
-        super().__init__("adrc")
-        self.states: list[np.ndarray] = []
-
-    def update(self, t: float, m: object) -> np.ndarray:
-        u = super().update(t, m)  # type: ignore[arg-type]
-        self.states.append(self.xc.copy())
-        return u
+    return tuning_file(tmp_path, adrc_design, "adrc", **changes)
 
 
 # ------------------------------------------------------------------ design and tuning file
@@ -148,7 +133,7 @@ def test_zero_steady_error_under_step_force_and_moment() -> None:
 def test_f_hat_converges_to_a_constant_moment_disturbance() -> None:
     """At the steady hover (level, T_M = m g) a body moment M_d gives the constant lumped
     disturbances of Eq. (34): Delta2 = -g [dw_y, -dw_x, 0], Delta3 = dw_z, dw = M_d / I."""
-    rec = _Recorder()
+    rec = StateRecorder("adrc")
     cfg = SimConfig(
         **QUIET,
         duration=15.0,
@@ -174,7 +159,7 @@ def test_f_hat_tracks_the_true_disturbance_under_saturation_when_told_the_applie
     commanded one it takes the saturation deficit for a disturbance and winds up."""
     peaks = {}
     for told in ("applied", "commanded"):
-        rec = _Recorder()
+        rec = StateRecorder("adrc")
         cfg = SimConfig(
             **{**QUIET, "record_every": 1},
             duration=6.0,

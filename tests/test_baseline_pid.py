@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baseline_helpers import StateRecorder, tuning_file
 from heliafc import SimConfig, load_helicopter, simulate
 from heliafc.control.controllers import controller_spec, pid, pid_design
 from heliafc.control.controllers.codes import carrier
@@ -19,7 +20,6 @@ from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.sim.advance import advance_held
-from heliafc.sim.python_controller import BuiltinController
 from heliafc.sim.reference import reference_at
 from heliafc.sim.simulate import prepare
 from heliafc.sim.status import Status
@@ -32,22 +32,7 @@ MOMENT = DisturbanceSpec("moment_step", 1.0, (1.0, -1.5, 2.0))
 
 
 def _tuning_file(tmp_path: Path, **changes: object) -> str:
-    path = tmp_path / "pid.toml"
-    path.write_text(pid_design.tuning_text(replace(pid_design.design_tuning(), **changes)))
-    return str(path)
-
-
-class _Recorder(BuiltinController):
-    """The compiled ``pid`` update driven from Python, keeping its state after each sample."""
-
-    def __init__(self) -> None:
-        super().__init__("pid")
-        self.states: list[np.ndarray] = []
-
-    def update(self, t: float, m: object) -> np.ndarray:
-        u = super().update(t, m)  # type: ignore[arg-type]
-        self.states.append(self.xc.copy())
-        return u
+    return tuning_file(tmp_path, pid_design, "pid", **changes)
 
 
 # ------------------------------------------------------------------ design and tuning file
@@ -184,7 +169,7 @@ def test_anti_windup_bounds_the_integrator_and_recovers_without_overshoot(
     lift = DisturbanceSpec("force_step", 1.0, (0.0, 0.0, -80.0), end=4.0)
     out = {}
     for mode in ("clamping", "none"):
-        rec = _Recorder()
+        rec = StateRecorder("pid")
         cfg = SimConfig(
             **{**QUIET, "record_every": 10},
             **AT_REST,
