@@ -227,30 +227,33 @@ def horizontal_matrix(t: PidTuning, g: float) -> np.ndarray:
     return A
 
 
-def vertical_matrix(t: PidTuning) -> np.ndarray:
-    """Closed loop of the vertical axis at hover, state [z, w, I_w, xi_w]: ``z'' = a``."""
+def _cascade_matrix(p: float, kp: float, ki: float, kd: float, cutoff: float) -> np.ndarray:
+    """Closed loop of a double integrator under a P outer loop and a filtered PID inner loop,
+    state [y, y', integral, derivative filter]: ``y'' = kp e + ki I - kd d`` with
+    ``e = -p y - y'`` and ``d = cutoff (y' - xi)``."""
     E = np.eye(4)
-    e_v = -t.position_p_z * E[0] - E[1]
-    d_v = t.velocity_cutoff_z * (E[1] - E[3])
+    e = -p * E[0] - E[1]
+    d = cutoff * (E[1] - E[3])
     A = np.zeros((4, 4))
     A[0, 1] = 1.0
-    A[1] = t.velocity_p_z * e_v + t.velocity_i_z * E[2] - t.velocity_d_z * d_v
-    A[2] = e_v
-    A[3] = d_v
+    A[1] = kp * e + ki * E[2] - kd * d
+    A[2] = e
+    A[3] = d
     return A
+
+
+def vertical_matrix(t: PidTuning) -> np.ndarray:
+    """Closed loop of the vertical axis at hover, state [z, w, I_w, xi_w]: ``z'' = a``."""
+    return _cascade_matrix(
+        t.position_p_z, t.velocity_p_z, t.velocity_i_z, t.velocity_d_z, t.velocity_cutoff_z
+    )
 
 
 def yaw_matrix(t: PidTuning) -> np.ndarray:
     """Closed loop of yaw at hover, state [psi, r, I_r, xi_r]: ``psi'' = alpha_psi``."""
-    E = np.eye(4)
-    e_w = -t.attitude_p_yaw * E[0] - E[1]
-    d_w = t.rate_cutoff_yaw * (E[1] - E[3])
-    A = np.zeros((4, 4))
-    A[0, 1] = 1.0
-    A[1] = t.rate_p_yaw * e_w + t.rate_i_yaw * E[2] - t.rate_d_yaw * d_w
-    A[2] = e_w
-    A[3] = d_w
-    return A
+    return _cascade_matrix(
+        t.attitude_p_yaw, t.rate_p_yaw, t.rate_i_yaw, t.rate_d_yaw, t.rate_cutoff_yaw
+    )
 
 
 def poles(t: PidTuning, g: float) -> dict[str, np.ndarray]:
