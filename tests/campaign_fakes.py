@@ -96,3 +96,36 @@ class SlowSim:
         rng = np.random.default_rng(config.seed)
         metrics = {"E_position_m": float(rng.random()), "E_yaw_rad": float(rng.random())}
         return SimpleNamespace(status="ok", reason="", t_end=config.duration, metrics=metrics)
+
+
+@dataclass
+class FakeBatch:
+    """Stand-in for ``simulate_batch``: ``FakeSim`` on every run of the batch, so its results
+    equal a per-run campaign with ``FakeSim`` (same faults, see there).
+
+    ``fail``: run seeds that make the whole batch raise (and the run alone too);
+    ``sizes``: the length of every batch called (in this process).
+    """
+
+    sim: FakeSim = field(default_factory=FakeSim)
+    fail: frozenset[int] = frozenset()
+    sizes: list[int] = field(default_factory=list)
+
+    def __call__(self, helicopters: Any, configs: Any) -> list[FakeResult]:
+        self.sizes.append(len(configs))
+        bad = sorted(c.seed for c in configs if c.seed in self.fail)
+        if bad:
+            raise RuntimeError(f"batch kernel failed on seed {bad[0]}")
+        return [self.sim(h, c) for h, c in zip(helicopters, configs, strict=True)]
+
+
+@dataclass
+class SlowBatch:
+    """``SlowSim`` as a batch: ``seconds`` of wall time per run, the same results."""
+
+    seconds: float = 0.02
+
+    def __call__(self, helicopters: Any, configs: Any) -> list[Any]:
+        one = SlowSim(0.0)
+        time.sleep(self.seconds * len(configs))
+        return [one(h, c) for h, c in zip(helicopters, configs, strict=True)]

@@ -3,7 +3,9 @@ gives the table of an uninterrupted campaign, byte for byte.
 
 The campaign runs in a subprocess (``heliafc montecarlo`` with a slow fake run
 function from tests/campaign_fakes.py, on 2 worker processes) in its own
-process group, so that SIGKILL can hit the parent and its workers at once.
+process group, so that SIGKILL can hit the parent and its workers at once. Each
+test runs twice: runs one at a time (a run function) and runs in batches (a batch
+function, the default path of a real campaign); both give the same table.
 """
 
 from __future__ import annotations
@@ -25,19 +27,20 @@ TESTS = Path(__file__).resolve().parent
 DRIVER = """
 import argparse, sys
 sys.path.insert(0, {tests!r})
-from campaign_fakes import SlowSim
+from campaign_fakes import SlowBatch, SlowSim
 from heliafc.experiments.campaign import add_montecarlo_arguments, main_montecarlo
 
 if __name__ == "__main__":
     parser = add_montecarlo_arguments(argparse.ArgumentParser(prog="heliafc montecarlo"))
-    sys.exit(main_montecarlo(parser.parse_args(sys.argv[1:]), run_fn=SlowSim(0.03)))
+    sys.exit(main_montecarlo(parser.parse_args(sys.argv[1:]), {fake}))
 """
+FAKES = {"per_run": "run_fn=SlowSim(0.03)", "batched": "batch_fn=SlowBatch(0.03)"}
 
 
-@pytest.fixture(scope="module")
-def driver(tmp_path_factory: pytest.TempPathFactory) -> Path:
+@pytest.fixture(scope="module", params=sorted(FAKES))
+def driver(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("driver") / "drive.py"
-    path.write_text(DRIVER.format(tests=str(TESTS)))
+    path.write_text(DRIVER.format(tests=str(TESTS), fake=FAKES[request.param]))
     return path
 
 

@@ -7,8 +7,8 @@ and the same draw, so controllers are compared on common random numbers. A
 run's inputs depend only on ``(seed, i)`` (:mod:`.seeding`), so a resumed or
 extended campaign gives the same table as an uninterrupted one.
 
-Modules: :mod:`.seeding` (ranges, seeds, draws), :mod:`.worker` (one run, the
-unit of work), :mod:`.store` (the campaign directory, atomic run files,
+Modules: :mod:`.seeding` (ranges, seeds, draws), :mod:`.worker` (one run, a batch
+of runs, the unit of work), :mod:`.entries` (a controller's record entry), :mod:`.store` (the campaign directory, atomic run files,
 resume and extension), :mod:`.executors` (serial, process pool with crash
 isolation, Dask), :mod:`.outputs` and :mod:`.figures` (table, summary,
 envelope, PNGs), :mod:`.runner` (:func:`run_campaign`), :mod:`.cli` (``heliafc
@@ -37,11 +37,12 @@ from heliafc.experiments.campaign.seeding import (
     run_seed,
 )
 from heliafc.experiments.campaign.store import load_records
-from heliafc.experiments.campaign.worker import RunFn
+from heliafc.experiments.campaign.worker import BatchFn, RunFn
 
 __all__ = [
     "ALIASES",
     "EXECUTORS",
+    "BatchFn",
     "CampaignError",
     "CampaignSummary",
     "RunFn",

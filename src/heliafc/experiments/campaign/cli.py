@@ -12,7 +12,7 @@ from heliafc.experiments.campaign.executors import EXECUTORS
 from heliafc.experiments.campaign.runner import CampaignSummary, inert_parameters, run_campaign
 from heliafc.experiments.campaign.seeding import as_vary
 from heliafc.experiments.campaign.store import load_records
-from heliafc.experiments.campaign.worker import RunFn
+from heliafc.experiments.campaign.worker import BatchFn, RunFn
 from heliafc.support.text import one_line
 
 __all__ = ["add_montecarlo_arguments", "main_montecarlo"]
@@ -89,8 +89,12 @@ def _error(exc: BaseException) -> int:
     return 2
 
 
-def main_montecarlo(args: argparse.Namespace, run_fn: RunFn | None = None) -> int:
+def main_montecarlo(
+    args: argparse.Namespace, run_fn: RunFn | None = None, batch_fn: BatchFn | None = None
+) -> int:
     """``heliafc montecarlo``: run a campaign; 0 on success, 2 on bad input, 130 on interrupt.
+
+    ``run_fn``, ``batch_fn``: as :func:`run_campaign`'s (tests).
 
     Bad input prints one line ``heliafc montecarlo: error: ...`` to stderr.
     SIGTERM is handled like Ctrl-C while the campaign runs.
@@ -132,6 +136,7 @@ def main_montecarlo(args: argparse.Namespace, run_fn: RunFn | None = None) -> in
             resume=bool(getattr(args, "resume", False)),
             progress=not getattr(args, "no_progress", False),
             run_fn=run_fn,
+            batch_fn=batch_fn,
             trace_runs=getattr(args, "trace_runs", 50),
         )
     except KeyboardInterrupt:

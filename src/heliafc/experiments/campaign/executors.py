@@ -33,6 +33,7 @@ from heliafc.experiments.campaign.store import (
     write_record,
 )
 from heliafc.experiments.campaign.worker import (
+    BatchFn,
     Plan,
     RunFn,
     crashed_record,
@@ -69,7 +70,8 @@ class Work:
     plan : Plan
         The campaign's runs.
     run_fn : RunFn or None
-        ``run_fn(helicopter, config)``; ``None``: :func:`heliafc.sim.simulate`.
+        ``run_fn(helicopter, config)``, one run at a time; ``None``: the runs of a
+        chunk as batches of ``batch_fn``.
     out : Path
         Campaign directory.
     workers : int
@@ -78,6 +80,9 @@ class Work:
         Run ids per unit of work.
     advance : callable
         ``advance(label)`` of a progress bar, called once per finished run.
+    batch_fn : BatchFn or None
+        ``batch_fn(helicopters, configs)`` when ``run_fn`` is ``None``; ``None``:
+        :func:`heliafc.sim.batch.simulate_batch`.
     """
 
     plan: Plan
@@ -86,6 +91,7 @@ class Work:
     workers: int
     chunk_size: int
     advance: Callable[[str], None]
+    batch_fn: BatchFn | None = None
     _counted: set[int] = field(default_factory=set, init=False, repr=False)
 
     @property
@@ -110,7 +116,7 @@ class Work:
 def execute_serial(work: Work, todo: Sequence[int]) -> None:
     """Run ``todo`` in this process (debuggers, profilers; no crash isolation)."""
     for chunk in work.chunks(todo):
-        records = run_chunk(work.plan, chunk, work.run_fn, str(work.runs_dir))
+        records = run_chunk(work.plan, chunk, work.run_fn, str(work.runs_dir), work.batch_fn)
         work.count(r["run"] for r in records)
 
 
@@ -176,7 +182,7 @@ def _pool_round(work: Work, ids: list[int], workers: int, size: int) -> bool:
     ok = False
     try:
         futures: set[Future[list[dict[str, Any]]]] = {
-            pool.submit(run_chunk, work.plan, chunk, work.run_fn, str(work.runs_dir))
+            pool.submit(run_chunk, work.plan, chunk, work.run_fn, str(work.runs_dir), work.batch_fn)
             for chunk in work.chunks(ids, size)
         }
         while futures:
@@ -245,7 +251,9 @@ def execute_dask(work: Work, todo: Sequence[int], client: Any) -> None:
     try:
         plan_f = client.scatter(work.plan, broadcast=True)
         for chunk in work.chunks(todo):
-            fut = client.submit(run_chunk, plan_f, chunk, work.run_fn, None, pure=False)
+            fut = client.submit(
+                run_chunk, plan_f, chunk, work.run_fn, None, work.batch_fn, pure=False
+            )
             futures[fut] = (chunk, False)
         ac = dask_as_completed(list(futures))
         for fut in ac:
@@ -259,7 +267,9 @@ def execute_dask(work: Work, todo: Sequence[int], client: Any) -> None:
                     work.count(chunk)
                 else:
                     for i in chunk:
-                        nf = client.submit(run_chunk, plan_f, [i], work.run_fn, None, pure=False)
+                        nf = client.submit(
+                            run_chunk, plan_f, [i], work.run_fn, None, work.batch_fn, pure=False
+                        )
                         futures[nf] = ([i], True)
                         ac.add(nf)
                 continue

@@ -25,11 +25,25 @@ from heliafc.experiments.campaign.executors import (
 from heliafc.experiments.campaign.outputs import finalize
 from heliafc.experiments.campaign.seeding import VarySpec, as_vary, get_parameter
 from heliafc.experiments.campaign.store import fingerprint, load_records, new_manifest, prepare_dir
-from heliafc.experiments.campaign.worker import Plan, RunFn
+from heliafc.experiments.campaign.worker import BatchFn, Plan, RunFn
 from heliafc.params import Helicopter, load_helicopter
 from heliafc.support.progress import progress_bar
 
-__all__ = ["CampaignSummary", "as_scenario", "default_workers", "inert_parameters", "run_campaign"]
+__all__ = [
+    "BATCH_CHUNK",
+    "RUN_CHUNK",
+    "CampaignSummary",
+    "as_scenario",
+    "default_chunk_size",
+    "default_workers",
+    "inert_parameters",
+    "run_campaign",
+]
+
+#: Most runs in a unit of work when they execute as batches (docs/montecarlo.md, Speed).
+BATCH_CHUNK = 64
+#: Most runs in a unit of work when they execute one by one (a custom ``run_fn``).
+RUN_CHUNK = 8
 
 
 @dataclass(frozen=True)
@@ -101,6 +115,14 @@ def default_workers() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
         return max(1, os.cpu_count() or 1)
+
+
+def default_chunk_size(todo: int, workers: int, batched: bool) -> int:
+    """Runs per unit of work: batched, at most :data:`BATCH_CHUNK` and at least two chunks
+    per worker; one by one, at most :data:`RUN_CHUNK` and at least four chunks per worker
+    (so every worker stays busy to the end)."""
+    cap, per_worker = (BATCH_CHUNK, 2) if batched else (RUN_CHUNK, 4)
+    return max(1, min(cap, math.ceil(todo / (per_worker * workers))))
 
 
 def _is_int(x: Any, minimum: int) -> bool:
@@ -177,6 +199,7 @@ def run_campaign(
     resume: bool = False,
     progress: bool = True,
     run_fn: RunFn | None = None,
+    batch_fn: BatchFn | None = None,
     chunk_size: int | None = None,
     trace_runs: int = 50,
     trace_points: int = 201,
@@ -214,10 +237,16 @@ def run_campaign(
     progress : bool
         Show a progress bar on stderr.
     run_fn : callable, optional
-        ``run_fn(helicopter, config) -> Result``; default
-        :func:`heliafc.sim.simulate`. Must be picklable for process and dask.
+        ``run_fn(helicopter, config) -> Result``, called once per run and
+        controller. Must be picklable for process and dask. Default: the runs of
+        a unit of work execute as batches of ``batch_fn``.
+    batch_fn : callable, optional
+        ``batch_fn(helicopters, configs) -> [Result]``, called once per unit of
+        work and controller when ``run_fn`` is not given; default
+        :func:`heliafc.sim.batch.simulate_batch` with the design model. Must be
+        picklable for process and dask.
     chunk_size : int, optional
-        Runs per unit of work (default: about a quarter of the runs per worker, 1 to 8).
+        Runs per unit of work (default :func:`default_chunk_size`).
     trace_runs : int
         Runs ``0 .. trace_runs-1`` also record a decimated position-error trace
         (``trace_points`` samples) for the envelope figure; 0 disables it.
@@ -239,6 +268,8 @@ def run_campaign(
         After stopping the workers; every finished run is on disk.
     """
     t0 = time.perf_counter()
+    if run_fn is not None and batch_fn is not None:
+        raise CampaignError("give run_fn or batch_fn, not both")
     _check_arguments(
         runs, seed, executor, scheduler, workers, chunk_size, (trace_runs, trace_points)
     )
@@ -261,11 +292,11 @@ def run_campaign(
         done = set(load_records(out, runs))
         todo = [i for i in range(runs) if i not in done]
         n_workers = workers or default_workers()
-        size = chunk_size or max(1, min(8, math.ceil(len(todo) / (4 * n_workers))))
+        size = chunk_size or default_chunk_size(len(todo), n_workers, run_fn is None)
         if todo:
             bar = progress_bar(scen.name, runs, progress, completed=len(done), remaining=True)
             with bar as advance:
-                work = Work(plan, run_fn, out, n_workers, size, advance)
+                work = Work(plan, run_fn, out, n_workers, size, advance, batch_fn)
                 if executor == "serial":
                     execute_serial(work, todo)
                 elif executor == "dask":

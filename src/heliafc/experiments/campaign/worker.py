@@ -1,8 +1,10 @@
 """What a worker executes: one run (every controller on one seed and draw), or a list of runs.
 
 :func:`run_chunk` is the unit of work of every executor: a list of run ids in,
-their records out. It runs them one by one today; a batched kernel can take
-over its body without changing the executors.
+their records out. By default it simulates them as batches, one
+:func:`heliafc.sim.batch.simulate_batch` call per controller
+(:func:`run_batched`); with a custom run function, one run at a time
+(:func:`run_one`). Both give the same records.
 """
 
 from __future__ import annotations
@@ -11,26 +13,26 @@ import dataclasses
 import functools
 import importlib
 import signal
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
-import numpy as np
-
+from heliafc.experiments.campaign.entries import failed_entry, put_entry
 from heliafc.experiments.campaign.seeding import VarySpec, draw_parameters, run_seed
 from heliafc.experiments.campaign.store import INFLIGHT_DIR, write_record
 from heliafc.params import Helicopter, ParameterError
 from heliafc.sim.config import SimConfig
-from heliafc.support.text import one_line
 
 __all__ = [
     "CRASH_REASON",
+    "BatchFn",
     "Plan",
     "RunFn",
     "crashed_record",
     "failed_entry",
     "ignore_sigint",
+    "run_batched",
     "run_chunk",
     "run_one",
 ]
@@ -49,6 +51,20 @@ class RunFn(Protocol):
     """
 
     def __call__(self, helicopter: Helicopter, config: SimConfig, /) -> Any: ...
+
+
+class BatchFn(Protocol):
+    """What a campaign calls for one controller of many runs
+    (``heliafc.sim.batch.simulate_batch`` with the design model bound).
+
+    ``batch_fn(helicopters, configs)`` returns one result per run, in order, each
+    as :class:`RunFn`'s. Must be picklable (module level) for ``"process"`` and
+    ``"dask"``.
+    """
+
+    def __call__(
+        self, helicopters: Sequence[Helicopter], configs: Sequence[SimConfig], /
+    ) -> Sequence[Any]: ...
 
 
 @dataclass(frozen=True)
@@ -86,68 +102,6 @@ class Plan:
     design: Helicopter | None = None
 
 
-def _scalar(value: Any) -> Any:
-    if isinstance(value, bool | np.bool_):
-        return bool(value)
-    if isinstance(value, int | np.integer):
-        return int(value)
-    if isinstance(value, float | np.floating):
-        return float(value)
-    if value is None:
-        return None
-    return one_line(str(value))
-
-
-def _flatten(metrics: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in metrics.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flatten(value, name + "."))
-        elif isinstance(value, list | tuple | np.ndarray):
-            for j, v in enumerate(value):
-                out[f"{name}.{j}"] = _scalar(v)
-        else:
-            out[name] = _scalar(value)
-    return out
-
-
-def _status(result: Any) -> str:
-    status = getattr(result, "status", "ok")
-    return str(getattr(status, "value", status))
-
-
-def _trace(result: Any, config: SimConfig, points: int) -> list[float] | None:
-    """Position-error norm on ``points`` equally spaced times in [0, duration], m.
-
-    NaN after the end of a run that stopped early. ``None`` if the result has
-    no time series.
-    """
-    t = getattr(result, "t", None)
-    if t is None:
-        return None
-    t = np.asarray(t, dtype=float)
-    perr = getattr(result, "position_error", None)
-    if perr is None:
-        pos = getattr(result, "position", None)
-        if pos is None:
-            return None
-        perr = np.asarray(pos, dtype=float) - np.asarray(config.reference_position, dtype=float)
-    perr = np.asarray(perr, dtype=float)
-    if t.ndim != 1 or t.size < 2 or perr.shape != (t.size, 3):
-        return None
-    err = np.linalg.norm(perr, axis=1)
-    grid = np.linspace(0.0, config.duration, points)
-    e = np.interp(grid, t, err)
-    e[grid > t[-1] + 1e-12] = np.nan
-    return [float(x) for x in e]
-
-
-def failed_entry(reason: str) -> dict[str, Any]:
-    """The record entry of a controller whose run could not produce a result."""
-    return {"status": "failed", "reason": one_line(reason), "t_end": None, "metrics": {}}
-
-
 def crashed_record(plan: Plan, run_id: int, reason: str = CRASH_REASON) -> dict[str, Any]:
     """The record of a run lost to dying workers: its seed and draw, every controller failed."""
     return {
@@ -166,69 +120,148 @@ def _default_run_fn(nominal: Helicopter) -> RunFn:
     return fn
 
 
-def run_one(plan: Plan, run_id: int, run_fn: RunFn | None) -> dict[str, Any]:
-    """One run: every controller on the run's seed and parameter draw; its record."""
-    design = plan.helicopter if plan.design is None else plan.design
-    fn = _default_run_fn(design) if run_fn is None else run_fn
+def _default_batch_fn(nominal: Helicopter) -> BatchFn:
+    """``heliafc.sim.batch.simulate_batch`` with the design model ``nominal`` (as
+    :func:`_default_run_fn`)."""
+    batch = importlib.import_module("heliafc.sim.batch").simulate_batch
+    fn: BatchFn = functools.partial(batch, design=nominal)
+    return fn
+
+
+def _design(plan: Plan) -> Helicopter:
+    return plan.helicopter if plan.design is None else plan.design
+
+
+def _start(plan: Plan, run_id: int) -> tuple[dict[str, Any], Helicopter | None]:
+    """The record of a run without its controllers, and the run's plant; with an invalid
+    parameter draw, every controller failed and no plant."""
     seed = run_seed(plan.seed, run_id)
     params = draw_parameters(plan.seed, run_id, plan.vary, dict(plan.nominal))
     record: dict[str, Any] = {"run": run_id, "seed": seed, "params": params, "controllers": {}}
-    traced = run_id < plan.trace_runs
-    traces: dict[str, list[float]] = {}
     try:
         heli = plan.helicopter.replace(**params) if params else plan.helicopter
     except ParameterError as exc:
         for ctrl, _ in plan.configs:
             record["controllers"][ctrl] = failed_entry(f"parameter draw invalid: {exc}")
+        return record, None
+    return record, heli
+
+
+def _run_config(plan: Plan, base: SimConfig, run_id: int) -> SimConfig:
+    """A controller's configuration for run ``run_id``: its seed, and about
+    ``4 * trace_points`` recorded samples when the run is traced (none otherwise)."""
+    every = 0
+    if run_id < plan.trace_runs:
+        steps = max(1, round(base.duration / base.dt))
+        every = max(1, steps // (4 * plan.trace_points))
+    return dataclasses.replace(base, seed=run_seed(plan.seed, run_id), record_every=every)
+
+
+def run_one(plan: Plan, run_id: int, run_fn: RunFn | None) -> dict[str, Any]:
+    """One run: every controller on the run's seed and parameter draw; its record."""
+    fn = _default_run_fn(_design(plan)) if run_fn is None else run_fn
+    record, heli = _start(plan, run_id)
+    if heli is None:
         return record
     for ctrl, base in plan.configs:
-        every = 0
-        if traced:
-            steps = max(1, round(base.duration / base.dt))
-            every = max(1, steps // (4 * plan.trace_points))
-        config = dataclasses.replace(base, seed=seed, record_every=every)
-        try:
-            result = fn(heli, config)
-            entry = {
-                "status": _status(result),
-                "reason": one_line(getattr(result, "reason", "") or ""),
-                "t_end": _scalar(getattr(result, "t_end", None)),
-                "metrics": _flatten(getattr(result, "metrics", {}) or {}),
-            }
-            if traced:
-                tr = _trace(result, config, plan.trace_points)
-                if tr is not None:
-                    traces[ctrl] = tr
-        except Exception as exc:  # a run that raises is recorded, the campaign goes on
-            entry = failed_entry(f"{type(exc).__name__}: {exc}")
-        record["controllers"][ctrl] = entry
-    if traces:
-        record["trace"] = traces
+        config = _run_config(plan, base, run_id)
+        put_entry(record, ctrl, functools.partial(fn, heli, config), config, plan.trace_points)
     return record
 
 
+def run_batched(
+    plan: Plan, run_ids: Sequence[int], batch_fn: BatchFn | None = None
+) -> list[dict[str, Any]]:
+    """The runs ``run_ids`` with one ``batch_fn`` call per controller (and per recording
+    setting: traced runs form their own batch); their records, in order, equal to
+    :func:`run_one`'s.
+
+    ``batch_fn``: default :func:`heliafc.sim.batch.simulate_batch` with the plan's design
+    model. A run with an invalid parameter draw is left out of the batches. A batch that
+    raises is run again one run at a time (``simulate``, or ``batch_fn`` on one run), so
+    that one bad run costs only its own entry.
+    """
+    fn = _default_batch_fn(_design(plan)) if batch_fn is None else batch_fn
+    alone: RunFn = _default_run_fn(_design(plan)) if batch_fn is None else _OneOf(batch_fn)
+    starts = [(_start(plan, i), i) for i in run_ids]
+    for ctrl, base in plan.configs:
+        groups: dict[int, list[tuple[dict[str, Any], Helicopter, SimConfig]]] = {}
+        for (record, heli), run_id in starts:
+            if heli is not None:
+                config = _run_config(plan, base, run_id)
+                groups.setdefault(config.record_every, []).append((record, heli, config))
+        for members in groups.values():
+            results = _try_batch(fn, [m[1] for m in members], [m[2] for m in members])
+            for k, (record, heli, config) in enumerate(members):
+                if results is None:
+                    result_of = functools.partial(alone, heli, config)
+                else:
+                    result_of = functools.partial(results.__getitem__, k)
+                put_entry(record, ctrl, result_of, config, plan.trace_points)
+    return [record for (record, _), _ in starts]
+
+
+def _try_batch(
+    fn: BatchFn, helicopters: list[Helicopter], configs: list[SimConfig]
+) -> list[Any] | None:
+    """``fn(helicopters, configs)`` as a list, or ``None`` when it raises or returns the
+    wrong number of results."""
+    try:
+        results = list(fn(helicopters, configs))
+    except Exception:  # every run is retried alone, each records its own failure
+        return None
+    return results if len(results) == len(configs) else None
+
+
+@dataclass(frozen=True)
+class _OneOf:
+    """A :class:`BatchFn` called on one run: the fallback of a custom batch function."""
+
+    batch_fn: BatchFn
+
+    def __call__(self, helicopter: Helicopter, config: SimConfig, /) -> Any:
+        return self.batch_fn([helicopter], [config])[0]
+
+
 def run_chunk(
-    plan: Plan, run_ids: Sequence[int], run_fn: RunFn | None, runs_dir: str | None
+    plan: Plan,
+    run_ids: Sequence[int],
+    run_fn: RunFn | None,
+    runs_dir: str | None,
+    batch_fn: BatchFn | None = None,
 ) -> list[dict[str, Any]]:
     """The unit of work: the runs ``run_ids``, their records in order.
 
-    With ``runs_dir`` each run is written there as it finishes, and an empty
-    marker ``.inflight/<id>`` beside ``runs/`` exists while it runs, so the
-    parent knows which runs a crashed worker was executing. Without it (Dask),
-    the caller writes the records.
+    With ``run_fn`` the runs execute one by one (:func:`run_one`); without it,
+    as batches (:func:`run_batched`, with ``batch_fn`` or ``simulate_batch``).
+    With ``runs_dir`` each record is written there as soon as it is known, and
+    an empty marker ``.inflight/<id>`` beside ``runs/`` exists while the run is
+    executing (for a batch: every run of the chunk, until its record is
+    written), so the parent knows which runs a crashed worker was executing.
+    Without it (Dask), the caller writes the records.
     """
-    records = []
     rdir = None if runs_dir is None else Path(runs_dir)
-    for run_id in run_ids:
-        marker = None if rdir is None else rdir.parent / INFLIGHT_DIR / str(run_id)
-        if marker is not None:
-            marker.touch()
-        record = run_one(plan, run_id, run_fn)
+    markers = {i: None if rdir is None else rdir.parent / INFLIGHT_DIR / str(i) for i in run_ids}
+
+    def done(record: dict[str, Any]) -> dict[str, Any]:
+        marker = markers[record["run"]]
         if rdir is not None and marker is not None:
             write_record(rdir, record)
             marker.unlink(missing_ok=True)
-        records.append(record)
-    return records
+        return record
+
+    if run_fn is not None:
+        records = []
+        for run_id in run_ids:
+            marker = markers[run_id]
+            if marker is not None:
+                marker.touch()
+            records.append(done(run_one(plan, run_id, run_fn)))
+        return records
+    for marker in markers.values():
+        if marker is not None:
+            marker.touch()
+    return [done(record) for record in run_batched(plan, run_ids, batch_fn)]
 
 
 def ignore_sigint() -> None:
