@@ -17,7 +17,7 @@ from heliafc.cli.main import main
 from heliafc.experiments.compare import metrics as M
 from heliafc.experiments.compare import record
 from heliafc.experiments.compare.paper_tables import render
-from heliafc.experiments.compare.runner import INDICES
+from heliafc.experiments.compare.runner import BATCH_SEEDS, INDICES, Task, _tasks, run_task
 from heliafc.experiments.compare.stats import aggregate, mean_ci
 from heliafc.experiments.compare.verdict import THRESHOLD, verdict
 from heliafc.experiments.scenario import load_scenario, scenario_path
@@ -226,6 +226,29 @@ def test_compare_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert rc == 0
     again = json.loads((out2 / "compare.json").read_text())["scenarios"]
     assert [e["controllers"] for e in again] == [e["controllers"] for e in doc["scenarios"]]
+
+
+def test_seeds_of_a_pair_go_in_blocks_that_cover_them_in_order() -> None:
+    scen = [load_scenario("exp1"), load_scenario("exp3")]
+    for seeds, workers in ((1, 2), (5, 2), (20, 2), (20, 1), (3, 8)):
+        tasks = _tasks(scen, ["hinf", "afc_hinf"], seeds, workers)
+        for i in range(2):
+            for c in ("hinf", "afc_hinf"):
+                blocks = [
+                    t.seed_indices for t in tasks if (t.scenario_index, t.controller) == (i, c)
+                ]
+                assert [k for b in blocks for k in b] == list(range(seeds))
+                assert all(1 <= len(b) <= BATCH_SEEDS for b in blocks)
+        assert len(tasks) >= min(2 * workers, 4 * seeds)  # every worker gets work
+
+
+def test_a_batch_of_seeds_gives_the_runs_of_each_seed_alone() -> None:
+    short = load_scenario("gust").replace(duration=1.0)
+    together = run_task(Task(0, short, "afc_hinf", (0, 1, 2)))
+    alone = [run_task(Task(0, short, "afc_hinf", (k,)))[0] for k in (0, 1, 2)]
+    assert together == alone
+    assert [e["seed"] for e in together] == [short.seed + k for k in (0, 1, 2)]
+    assert together[0]["E_position_m"] != together[1]["E_position_m"]  # the seeds differ
 
 
 @pytest.mark.parametrize(

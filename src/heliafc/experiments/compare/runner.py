@@ -4,11 +4,15 @@ Seeds: run ``i`` (``i = 0 .. N-1``) of a scenario uses the scenario's seed
 plus ``i`` (:data:`SEED_RULE`), the same for every controller, so the runs of
 two controllers are paired by seed. Each run records one row per controller
 sample (the metrics of :mod:`heliafc.experiments.compare.metrics` read them)
-and sends back only its numbers.
+and sends back only its numbers. The seeds of one controller on one scenario
+are simulated in batches of up to :data:`BATCH_SEEDS`
+(:func:`heliafc.sim.batch.simulate_batch`, each run's result that of
+``simulate``), one batch per task.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, cast
@@ -16,7 +20,7 @@ from typing import Any, cast
 from heliafc.experiments.compare.metrics import run_metrics
 from heliafc.experiments.compare.stats import aggregate
 from heliafc.experiments.compare.verdict import verdict
-from heliafc.experiments.runs import simulate_controller, summary_entry
+from heliafc.experiments.runs import Trace, summary_entry
 from heliafc.experiments.scenario import Scenario, ScenarioError, load_scenario
 from heliafc.support.files import clean_json
 from heliafc.support.processes import process_pool
@@ -24,6 +28,7 @@ from heliafc.support.progress import progress_bar
 
 __all__ = [
     "AFC",
+    "BATCH_SEEDS",
     "INDICES",
     "SEED_RULE",
     "Task",
@@ -37,6 +42,9 @@ __all__ = [
 AFC = "afc_hinf"
 #: The indices verdicts are given on.
 INDICES = ("E_position_m", "E_yaw_rad")
+#: Most seeds of one controller on one scenario in one batch: a run records every
+#: controller sample, and a batch's results are in memory together.
+BATCH_SEEDS = 8
 #: How the seeds of a comparison are chosen (written into compare.json and compare.md).
 SEED_RULE = (
     "run i (i = 0 .. N-1) of a scenario uses seed = the scenario's seed + i for every "
@@ -46,17 +54,17 @@ SEED_RULE = (
 
 @dataclass(frozen=True)
 class Task:
-    """One run: a controller on a scenario with the scenario's seed plus ``seed_index``."""
+    """Runs of a controller on a scenario, one per seed index (seed: the scenario's seed
+    plus the index), simulated as one batch."""
 
     scenario_index: int
     scenario: Scenario
     controller: str
-    seed_index: int
+    seed_indices: tuple[int, ...]
 
-    @property
-    def label(self) -> str:
+    def label(self, seed_index: int) -> str:
         """``name/controller/seed k`` for the progress bar."""
-        return f"{self.scenario.name}/{self.controller}/seed {self.seed_index}"
+        return f"{self.scenario.name}/{self.controller}/seed {seed_index}"
 
 
 def load_scenarios(sources: Sequence[str], rotor: str | None, seeds: int) -> list[Scenario]:
@@ -87,17 +95,43 @@ def seeded(scenario: Scenario, controller: str, seed_index: int) -> Scenario:
     return scenario.replace(seed=scenario.seed + seed_index, record_every=max(per_sample, 1))
 
 
-def run_task(task: Task) -> dict[str, Any]:
-    """Simulate one run; return its entry: ``seed``, the fields of ``summary.json``
+def run_task(task: Task) -> list[dict[str, Any]]:
+    """Simulate the runs of a task as one batch; return their entries in seed order:
+    ``seed``, the fields of ``summary.json``
     (:func:`~heliafc.experiments.runs.summary_entry`) and
     :func:`~heliafc.experiments.compare.metrics.run_metrics`."""
-    scenario = seeded(task.scenario, task.controller, task.seed_index)
-    heli = scenario.load_helicopter()
-    trace = simulate_controller(scenario, task.controller, heli)
-    period = scenario.dt * scenario.record_every
-    extra = run_metrics(trace, (heli.limits.lower, heli.limits.upper), period)
-    entry = {"seed": scenario.seed, **summary_entry(trace), **extra}
-    return cast(dict[str, Any], clean_json(entry))
+    from heliafc.sim.batch import simulate_batch
+
+    scenarios = [seeded(task.scenario, task.controller, k) for k in task.seed_indices]
+    heli = task.scenario.load_helicopter()
+    results = simulate_batch(
+        [heli] * len(scenarios),
+        [s.sim_config(task.controller) for s in scenarios],
+        design=task.scenario.load_design(),
+    )
+    bounds = (heli.limits.lower, heli.limits.upper)
+    entries = []
+    for scenario, result in zip(scenarios, results, strict=True):
+        trace = Trace.from_result(task.controller, result)
+        extra = run_metrics(trace, bounds, scenario.dt * scenario.record_every)
+        entry = {"seed": scenario.seed, **summary_entry(trace), **extra}
+        entries.append(cast(dict[str, Any], clean_json(entry)))
+    return entries
+
+
+def _tasks(
+    scenarios: Sequence[Scenario], controllers: Sequence[str], seeds: int, workers: int
+) -> list[Task]:
+    """The batches of a comparison: per scenario and controller, its seeds in blocks of at
+    most :data:`BATCH_SEEDS`, smaller when that leaves a worker idle."""
+    pairs = len(scenarios) * len(controllers)
+    size = max(1, min(BATCH_SEEDS, seeds, math.ceil(pairs * seeds / (2 * max(1, workers)))))
+    return [
+        Task(i, s, c, tuple(range(k, min(k + size, seeds))))
+        for i, s in enumerate(scenarios)
+        for c in controllers
+        for k in range(0, seeds, size)
+    ]
 
 
 def run_compare(
@@ -115,23 +149,23 @@ def run_compare(
     against every other one on :data:`INDICES`. ``workers`` > 1 runs in that
     many processes; the result does not depend on it.
     """
-    tasks = [
-        Task(i, s, c, k) for i, s in enumerate(scenarios) for c in controllers for k in range(seeds)
-    ]
-    done: list[dict[str, Any]] = []
-    with progress_bar("compare", len(tasks), progress) as advance:
+    tasks = _tasks(scenarios, controllers, seeds, workers)
+    done: list[list[dict[str, Any]]] = []
+    with progress_bar("compare", sum(len(t.seed_indices) for t in tasks), progress) as advance:
         if workers <= 1:
             for task in tasks:
                 done.append(run_task(task))
-                advance(task.label)
+                for k in task.seed_indices:
+                    advance(task.label(k))
         else:
             with process_pool(min(workers, len(tasks))) as pool:
-                for task, entry in zip(tasks, pool.map(run_task, tasks), strict=True):
-                    done.append(entry)
-                    advance(task.label)
+                for task, entries in zip(tasks, pool.map(run_task, tasks), strict=True):
+                    done.append(entries)
+                    for k in task.seed_indices:
+                        advance(task.label(k))
     runs: dict[tuple[int, str], list[dict[str, Any]]] = {}
-    for task, entry in zip(tasks, done, strict=True):
-        runs.setdefault((task.scenario_index, task.controller), []).append(entry)
+    for task, entries in zip(tasks, done, strict=True):
+        runs.setdefault((task.scenario_index, task.controller), []).extend(entries)
     return [_scenario_entry(s, i, controllers, runs) for i, s in enumerate(scenarios)]
 
 
