@@ -360,7 +360,13 @@ def test_targets_table_from_constructed_results() -> None:
     assert "other load" not in targets_block(res)
     res["load_average"] = {"start": 2.0, "end": 2.0}
     assert "This run had other load" in targets_block(res)
-    assert sum(len(t.rows(res)) for t in TARGETS) == 10
+    assert sum(len(t.rows(res)) for t in TARGETS) == 11
+    mc = next(v for k, v in rows.items() if "--runs 10000" in k)
+    assert mc.endswith("| - | not measured |")  # no campaign stage in these results
+    res["campaign"] = {"projected_10000": {"workers": 2, "wall_s": 250.0}}
+    assert targets_block(res).count("| 250 s | yes |") == 1
+    res["campaign"] = {"projected_10000": {"workers": 1, "wall_s": 250.0}}
+    assert targets_block(res).count("| 250 s |") == 0  # the target is on 2 workers
 
 
 def test_target_rows_come_from_the_rule() -> None:
@@ -405,6 +411,8 @@ def test_other_load_rule() -> None:
                 "samp_s",
                 "samp_pc_s",
                 "samp_plain_s",
+                "campaign_runs",
+                "campaign_s",
             )
         },
     }
@@ -453,6 +461,15 @@ def test_quick_benchmark_run(tmp_path: Path) -> None:
         (w, b) for w in ("heliafc", "solve_ivp", "python_control") for b in ("compiled", "plain")
     }
     assert all(r["error"] < 1e-6 for r in sm["rows"])
+    mc = res["campaign"]
+    assert {(r["path"], r["workers"]) for r in mc["rows"]} == {
+        (p, w) for p in ("per_run", "batched") for w in (1, 2)
+    }
+    for r in mc["rows"]:
+        assert r["failed"] == 0 and r["simulations"] == 2 * mc["runs"] and r["wall_s"] > 0
+    assert set(mc["setup"]) == {"hinf", "afc_hinf"}
+    assert all(0 < s["prepare_share"] < 1 for s in mc["setup"].values())
+    assert "projected_10000" not in mc  # quick runs are shorter than exp1
     # the record rewrote the blocks of the stages run, in place, and kept the others
     written = blocks(res)
     text = doc.read_text(encoding="utf-8")
@@ -463,3 +480,39 @@ def test_quick_benchmark_run(tmp_path: Path) -> None:
         assert got.split("\n", 2)[2] == content
     assert read_block(doc, "bench: compile") == read_block(DOC, "bench: compile")
     assert "not measured" in (read_block(doc, "bench: targets") or "")
+
+
+def test_vectorization_report_is_passed_on_or_said_missing(monkeypatch: pytest.MonkeyPatch) -> None:
+    import heliafc.sim.batch as batch
+    from heliafc.experiments.bench.campaign_stage import campaign_section, vectorization
+
+    monkeypatch.delattr(batch, "vectorization_report", raising=False)
+    missing = vectorization()
+    assert missing == {
+        "available": False,
+        "reason": "heliafc.sim.batch has no vectorization_report",
+    }
+    report = {"packed": 120, "scalar": 7, "verdict": "vectorized"}
+    monkeypatch.setattr(batch, "vectorization_report", lambda: report, raising=False)
+    assert vectorization() == {"available": True, **report}
+    setup = {"simulate": {"best_s": 1.0}, "prepare": {"best_s": 0.1}, "noise": {"best_s": 0.05}}
+    res = {
+        "campaign": {
+            "scenario": "exp1",
+            "runs": 4,
+            "duration_s": 100.0,
+            "controllers": ["hinf"],
+            "vary": ["mass=10%"],
+            "rows": [],
+            "setup": {
+                "hinf": {**setup, "noise_rows": 10, "prepare_share": 0.1, "noise_share": 0.05}
+            },
+            "vectorization": vectorization(),
+        }
+    }
+    text = "\n".join(campaign_section(res))
+    assert "| verdict | vectorized |" in text and "| packed | 120 |" in text
+    res["campaign"]["vectorization"] = missing
+    assert "not available: heliafc.sim.batch has no vectorization_report." in (
+        "\n".join(campaign_section(res))
+    )

@@ -56,6 +56,9 @@ class Plan:
     samp_s: float = 2.0
     samp_pc_s: float = 1.0
     samp_plain_s: float = 0.5
+    #: Runs and duration (s) of the campaign stage's exp1 campaign.
+    campaign_runs: int = 64
+    campaign_s: float = 100.0
     #: Extra options of the timed ``heliafc reproduce`` (none: the whole paper).
     reproduce_args: tuple[str, ...] = ()
 
@@ -77,6 +80,8 @@ def make_plan(quick: bool, workers: int) -> Plan:
             samp_s=0.2,
             samp_pc_s=0.05,
             samp_plain_s=0.02,
+            campaign_runs=8,
+            campaign_s=2.0,
             reproduce_args=("--rotor", "linear", "--duration", "1"),
         )
     return Plan(

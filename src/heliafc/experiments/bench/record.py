@@ -92,6 +92,12 @@ def _reproduce(res: dict[str, Any]) -> Rows:
     return [("", [r["cold_wall_s"]])]
 
 
+def _campaign(res: dict[str, Any]) -> Rows:
+    p = res.get("campaign", {}).get("projected_10000")
+    values = [p["wall_s"]] if p and p["workers"] == 2 else []
+    return [("projected from the campaign stage's batched rate on 2 workers", values)]
+
+
 def _ratios(way: str) -> Callable[[dict[str, Any]], Rows]:
     """Rows of ratios of ``way`` (solve_ivp, python_control): sampled and continuous loop,
     compiled and plain-Python blocks."""
@@ -142,6 +148,13 @@ TARGETS: tuple[Target, ...] = (
         False,
         "x",
         _ratios("solve_ivp"),
+    ),
+    Target(
+        "`heliafc montecarlo exp1 --runs 10000` on 2 cores in at most 300 s",
+        300.0,
+        True,
+        "s",
+        _campaign,
     ),
     Target(
         "`heliafc reproduce` (the whole paper) from a cold start in at most 60 s",
@@ -212,6 +225,8 @@ def run_block(res: dict[str, Any]) -> str:
         "",
         f"Plan: headline and controllers {fmt(p['headline_s'])} s runs, best of {p['repeat']}; "
         f"batch {p['batch_runs']} runs of {fmt(p['batch_s'])} s on {p['workers']} workers; "
+        f"campaign {p['campaign_runs']} runs of {fmt(p['campaign_s'])} s on 1 and "
+        f"{p['workers']} workers; "
         f"heliafc's timing on each comparison loop over {fmt(p['cont_s'])} s; continuous-loop "
         f"errors at t = {fmt(p['acc_horizon'])} s (python-control {fmt(p['pc_horizon'])} s); "
         f"plain-Python runs {fmt(p['plain_s'])} s (alternatives {fmt(p['plain_alt_s'])} s); "

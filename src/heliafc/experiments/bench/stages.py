@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from heliafc.experiments.bench import report
+from heliafc.experiments.bench.campaign_stage import campaign_section, campaign_stage
 from heliafc.experiments.bench.compare import alternatives_stage, plain_stage
 from heliafc.experiments.bench.configs import comparison_config, headline_config
 from heliafc.experiments.bench.measure import (
@@ -79,6 +80,7 @@ STAGES: tuple[Stage, ...] = (
     Stage("headline", "headline", headline_stage, report.headline_section),
     Stage("controllers", "controllers", controllers_stage, report.controllers_section),
     Stage("batch", "batch", batch_stage, report.batch_section),
+    Stage("campaign", "campaign", campaign_stage, campaign_section),
     Stage("compile", "compile", compile_stage, report.compile_section),
     Stage("alternatives", "alternatives", alternatives_stage, report.alternatives_section),
     Stage("plain", "plain_python", plain_stage, report.plain_section),

@@ -34,6 +34,7 @@ __all__ = [
     "RUN_CHUNK",
     "CampaignSummary",
     "as_scenario",
+    "campaign_plan",
     "default_chunk_size",
     "default_workers",
     "inert_parameters",
@@ -157,9 +158,17 @@ def _check_arguments(
         raise CampaignError(f"trace_points must be an integer >= 2, got {trace[1]!r}")
 
 
-def _plan(
+def campaign_plan(
     scen: Any, specs: tuple[VarySpec, ...], seed: int, runs: int, trace: tuple[int, int]
 ) -> Plan:
+    """The :class:`Plan` of a campaign of ``runs`` runs of the scenario ``scen`` with the
+    ranges ``specs`` and the campaign seed ``seed``; ``trace``: (trace runs, trace points).
+
+    Raises
+    ------
+    CampaignError
+        A range of a parameter that is 0, a scenario without controllers.
+    """
     heli = _helicopter_of(scen)
     nominal = {s.name: get_parameter(heli, s.name) for s in specs}
     for s in specs:
@@ -275,7 +284,7 @@ def run_campaign(
     )
     specs = as_vary(vary)
     scen = as_scenario(scenario)
-    plan = _plan(scen, specs, int(seed), int(runs), (int(trace_runs), int(trace_points)))
+    plan = campaign_plan(scen, specs, int(seed), int(runs), (int(trace_runs), int(trace_points)))
     identity = {
         "scenario": scen.name,
         "scenario_source": str(getattr(scen, "source", "")),

@@ -1,0 +1,225 @@
+"""The ``campaign`` stage: simulations per minute of a Monte Carlo campaign of exp1.
+
+The runs of ``heliafc montecarlo exp1 --vary mass=10% --vary Ixx=20%`` (both
+controllers, each run its own seed and draw, no traces) go through the
+campaign's own unit of work (:func:`~heliafc.experiments.campaign.worker.run_chunk`)
+on warm worker processes, in the chunks a campaign of that size uses, two
+ways: one ``simulate`` per run and controller (a custom run function), and
+batched (one :func:`heliafc.sim.batch.simulate_batch` call per chunk and
+controller, the default path). Everything a run costs in a campaign is timed:
+its noise and disturbance draws, its set-up (``RunInputs``, the controller
+design), the simulation and its record; not timed are the pool start and the
+writing of files, which a campaign does once or in the parent. The stage also
+measures, on one core, how much of a run the set-up is (``prepare``) and the
+noise draw alone (``numpy.random.default_rng(seed).normal``), and asks the
+batched kernel whether it vectorized (``heliafc.sim.batch.vectorization_report``,
+where it exists).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import importlib
+import math
+import os
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from heliafc.experiments.bench.measure import Context, stats, timed
+from heliafc.experiments.bench.report import fmt
+from heliafc.experiments.campaign.runner import campaign_plan, default_chunk_size
+from heliafc.experiments.campaign.seeding import as_vary
+from heliafc.experiments.campaign.worker import Plan, run_chunk
+from heliafc.experiments.scenario import load_scenario
+from heliafc.sim.simulate import prepare, simulate, steps
+from heliafc.support.processes import process_pool
+
+__all__ = ["TEN_THOUSAND", "campaign_section", "campaign_stage", "vectorization"]
+
+SCENARIO = "exp1"
+VARY = ("mass=10%", "Ixx=20%")
+#: The campaign size of the project's goal; the stage projects its wall time.
+TEN_THOUSAND = 10000
+_PATHS = ("per_run", "batched")
+
+
+def _plan(duration: float, runs: int) -> Plan:
+    scen = load_scenario(SCENARIO).replace(duration=duration)
+    return campaign_plan(scen, as_vary(VARY), 1, runs, (0, 2))
+
+
+def _design(plan: Plan) -> Any:
+    return plan.helicopter if plan.design is None else plan.design
+
+
+def _chunk(plan: Plan, ids: Sequence[int], batched: bool) -> int:
+    """Worker: the runs ``ids`` as a campaign runs them; the number of failed entries."""
+    run_fn = None if batched else functools.partial(simulate, design=_design(plan))
+    records = run_chunk(plan, ids, run_fn, None)
+    return sum(e["status"] == "failed" for r in records for e in r["controllers"].values())
+
+
+def _warm(plan: Plan) -> None:
+    """Worker initializer: compile or load both paths before any timing."""
+    short = dataclasses.replace(
+        plan,
+        configs=tuple(
+            (c, dataclasses.replace(cfg, duration=cfg.dt * 10)) for c, cfg in plan.configs
+        ),
+    )
+    _chunk(short, [0], True)
+    _chunk(short, [0], False)
+
+
+def _occupy(_: int) -> int:
+    time.sleep(0.2)  # keep one worker busy so that the next task starts another
+    return os.getpid()
+
+
+def _pooled(plan: Plan, runs: int, workers: int, batched: bool) -> dict[str, Any]:
+    """One campaign's runs on a fresh warm pool of ``workers`` processes."""
+    size = default_chunk_size(runs, workers, batched)
+    ids = list(range(runs))
+    chunks = [ids[k : k + size] for k in range(0, runs, size)]
+    t0 = time.perf_counter()
+    with process_pool(workers, initializer=functools.partial(_warm, plan)) as pool:
+        list(pool.map(_occupy, range(workers)))
+        start = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        failed = sum(pool.map(_chunk, [plan] * len(chunks), chunks, [batched] * len(chunks)))
+        wall = time.perf_counter() - t1
+    sims = runs * len(plan.configs)
+    return {
+        "path": "batched" if batched else "per_run",
+        "workers": workers,
+        "chunk": size,
+        "wall_s": wall,
+        "pool_start_s": start,
+        "simulations": sims,
+        "sims_per_min": sims / wall * 60.0,
+        "runs_per_min": runs / wall * 60.0,
+        "failed": failed,
+    }
+
+
+def _setup_share(plan: Plan, repeat: int) -> dict[str, Any]:
+    """Per controller, on one core: a whole run, its set-up alone, its noise draw alone."""
+    design, heli = _design(plan), plan.helicopter
+    out: dict[str, Any] = {}
+    for ctrl, base in plan.configs:
+        cfg = dataclasses.replace(base, seed=12345)
+        simulate(heli, dataclasses.replace(cfg, duration=cfg.dt * 10), design)  # warm
+        run_w, _ = timed(functools.partial(simulate, heli, cfg, design), repeat)
+        prep_w, _ = timed(functools.partial(prepare, heli, cfg, design), repeat)
+        n, sps = steps(cfg)
+        n_meas = n + 1 if sps == 0 else (n + sps - 1) // sps
+        std = math.sqrt(cfg.accel_noise_variance)
+
+        def noise(seed: int = cfg.seed, size: int = n_meas, s: float = std) -> np.ndarray:
+            return np.random.default_rng(seed).normal(0.0, s, size=(size, 6))
+
+        noise_w, _ = timed(noise, repeat)
+        out[ctrl] = {
+            "simulate": stats(run_w),
+            "prepare": stats(prep_w),
+            "noise": stats(noise_w),
+            "noise_rows": n_meas,
+            "prepare_share": min(prep_w) / min(run_w),
+            "noise_share": min(noise_w) / min(run_w),
+        }
+    return out
+
+
+def vectorization() -> dict[str, Any]:
+    """``heliafc.sim.batch.vectorization_report()`` with ``available: True``, or
+    ``available: False`` and the reason when the batched kernel has no such report."""
+    batch = importlib.import_module("heliafc.sim.batch")
+    report = getattr(batch, "vectorization_report", None)
+    if not callable(report):
+        return {"available": False, "reason": "heliafc.sim.batch has no vectorization_report"}
+    return {"available": True, **dict(report())}
+
+
+def campaign_stage(ctx: Context) -> dict[str, Any]:
+    """Simulations per minute, per run and batched, on 1 and ``workers`` processes."""
+    runs, duration = ctx.plan.campaign_runs, ctx.plan.campaign_s
+    plan = _plan(duration, runs)
+    rows = []
+    for workers in sorted({1, ctx.plan.workers}):
+        for path in _PATHS:
+            ctx.progress(f"{path}, {workers} worker(s)")
+            rows.append(_pooled(plan, runs, workers, path == "batched"))
+    ctx.progress("set-up share")
+    out: dict[str, Any] = {
+        "scenario": SCENARIO,
+        "vary": list(VARY),
+        "controllers": [c for c, _ in plan.configs],
+        "runs": runs,
+        "duration_s": duration,
+        "rows": rows,
+        "setup": _setup_share(plan, ctx.plan.repeat),
+        "vectorization": vectorization(),
+    }
+    best = max((r for r in rows if r["path"] == "batched"), key=lambda r: r["workers"])
+    if math.isclose(duration, load_scenario(SCENARIO).duration):
+        out["projected_10000"] = {
+            "workers": best["workers"],
+            "wall_s": TEN_THOUSAND * len(plan.configs) / best["sims_per_min"] * 60.0,
+        }
+    return out
+
+
+def campaign_section(res: dict[str, Any]) -> list[str]:
+    """The campaign table, the set-up share and the vectorization report."""
+    c = res["campaign"]
+    ctrls = ", ".join(c["controllers"])
+    lines = [
+        f"### Campaign of {c['scenario']} ({c['runs']} runs of {fmt(c['duration_s'])} s, "
+        f"{ctrls}, --vary {' '.join(c['vary'])})",
+        "",
+        "| path | workers | runs per chunk | wall | simulations per min | runs per min "
+        "| failed | pool start (not counted) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    names = {"per_run": "one `simulate` per run", "batched": "`simulate_batch` per chunk"}
+    for r in c["rows"]:
+        lines.append(
+            f"| {names[r['path']]} | {r['workers']} | {r['chunk']} | {fmt(r['wall_s'])} s "
+            f"| {fmt(r['sims_per_min'])} | {fmt(r['runs_per_min'])} | {r['failed']} "
+            f"| {fmt(r['pool_start_s'])} s |"
+        )
+    if "projected_10000" in c:
+        p = c["projected_10000"]
+        lines += [
+            "",
+            f"At the batched rate on {p['workers']} workers, {TEN_THOUSAND} runs would take "
+            f"{fmt(p['wall_s'])} s ({fmt(p['wall_s'] / 60.0)} min), pool start, outputs and "
+            "figures not included (a projection from this measurement, not a timed campaign).",
+        ]
+    lines += [
+        "",
+        "Set-up of one run, one core, best of the repeats: `prepare` (the run's inputs, noise "
+        "and disturbance draws included, and the controller design) and the noise draw alone "
+        "(`numpy.random.default_rng(seed).normal`, one row of 6 per measurement):",
+        "",
+        "| controller | whole run | set-up | share | noise draw | share |",
+        "|---|---|---|---|---|---|",
+    ]
+    for ctrl, s in c["setup"].items():
+        lines.append(
+            f"| {ctrl} | {fmt(s['simulate']['best_s'])} s | {fmt(s['prepare']['best_s'])} s "
+            f"| {fmt(100 * s['prepare_share'])} % | {fmt(s['noise']['best_s'])} s "
+            f"({s['noise_rows']} rows) | {fmt(100 * s['noise_share'])} % |"
+        )
+    v = c["vectorization"]
+    lines += ["", "Vectorization of the batched kernel (`heliafc.sim.batch.vectorization_report`):"]
+    if not v["available"]:
+        lines += ["", f"not available: {v['reason']}."]
+    else:
+        lines += ["", "| item | value |", "|---|---|"]
+        lines += [f"| {k} | {val} |" for k, val in v.items() if k != "available"]
+    return [*lines, ""]
