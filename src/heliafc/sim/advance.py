@@ -18,7 +18,8 @@ from heliafc._jit import jit, jit_inline
 from heliafc.control.feedback_linearization import wrap_angle
 from heliafc.model.air import stage_wind
 from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO, X_QUAT
-from heliafc.model.plant import plant_rhs
+from heliafc.model.loads import flap_trig
+from heliafc.model.plant import disturbance_tuple, plant_core, state_tuple
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.sim.kernel_layout import (
     ATTITUDE_LIMIT,
@@ -53,14 +54,18 @@ from heliafc.sim.reference import reference_at
 
 __all__ = [
     "advance_held",
+    "check_angles",
     "check_state",
     "finish_metrics",
     "init_metrics",
     "measure",
+    "measure_accel",
     "normalize_quat",
     "plant_step",
+    "record_at",
     "record_final",
     "record_step",
+    "rk4_held",
     "saturate_inputs",
 ]
 
@@ -84,11 +89,18 @@ def init_metrics(metrics: np.ndarray) -> None:
     metrics[M_HEADING_LOST_T] = -1.0
 
 
-@jit
+@jit_inline
 def _update_metrics(
-    t: float, x: np.ndarray, ref: np.ndarray, R: np.ndarray, u: np.ndarray, metrics: np.ndarray
+    t: float,
+    x: np.ndarray,
+    ref: np.ndarray,
+    phi: float,
+    theta: float,
+    psi: float,
+    u: np.ndarray,
+    metrics: np.ndarray,
 ) -> None:
-    phi, theta, psi = euler_from_rot(R)
+    """Add step ``t`` to the metrics; (phi, theta, psi): the ZYX Euler angles of ``x``."""
     ep = math.sqrt((x[0] - ref[0]) ** 2 + (x[1] - ref[1]) ** 2 + (x[2] - ref[2]) ** 2)
     e_yaw = wrap_angle(psi - ref[3])
     ey = abs(e_yaw)
@@ -122,25 +134,24 @@ def finish_metrics(metrics: np.ndarray) -> None:
 
 
 @jit_inline
-def record_step(
+def record_at(
     k: int,
     t: float,
     X: np.ndarray,
     u: np.ndarray,
     acc_meas: np.ndarray,
-    ref0: np.ndarray,
-    ref_sines: np.ndarray,
+    ref: np.ndarray,
+    phi: float,
+    theta: float,
+    psi: float,
     record_every: int,
     out: np.ndarray,
     metrics: np.ndarray,
     n_rec: int,
-    R: np.ndarray,
-    ref: np.ndarray,
 ) -> int:
-    """Metrics at step ``k`` and, every ``record_every`` steps, one row of ``out``."""
-    quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
-    reference_at(ref0, ref_sines, t, ref)
-    _update_metrics(t, X, ref, R, u, metrics)
+    """Metrics at step ``k`` and, every ``record_every`` steps, one row of ``out``; ``ref``:
+    the reference at ``t``, (phi, theta, psi): the Euler angles of ``X``."""
+    _update_metrics(t, X, ref, phi, theta, psi, u, metrics)
     if record_every > 0 and k % record_every == 0:
         out[n_rec, C_T] = t
         for i in range(N_STATE):
@@ -156,18 +167,50 @@ def record_step(
     return n_rec
 
 
-@jit
-def check_state(x: np.ndarray, R: np.ndarray) -> int:
+@jit_inline
+def record_step(
+    k: int,
+    t: float,
+    X: np.ndarray,
+    u: np.ndarray,
+    acc_meas: np.ndarray,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
+    record_every: int,
+    out: np.ndarray,
+    metrics: np.ndarray,
+    n_rec: int,
+    R: np.ndarray,
+    ref: np.ndarray,
+) -> int:
+    """:func:`record_at` with the reference and the angles computed here (``R``, ``ref``:
+    scratch)."""
+    quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
+    reference_at(ref0, ref_sines, t, ref)
+    phi, theta, psi = euler_from_rot(R)
+    return record_at(k, t, X, u, acc_meas, ref, phi, theta, psi, record_every, out, metrics, n_rec)
+
+
+@jit_inline
+def check_angles(x: np.ndarray, R: np.ndarray) -> tuple[int, float, float, float]:
+    """(exit code, phi, theta, psi) of the state ``x``: the envelope checks, and ``R`` and
+    the ZYX Euler angles of its attitude (zeros when it is not finite or out of range)."""
     for i in range(N_STATE):
         if not math.isfinite(x[i]):
-            return ST_NONFINITE
+            return ST_NONFINITE, 0.0, 0.0, 0.0
     if abs(x[0]) > POSITION_LIMIT or abs(x[1]) > POSITION_LIMIT or abs(x[2]) > POSITION_LIMIT:
-        return ST_POSITION
+        return ST_POSITION, 0.0, 0.0, 0.0
     quat_to_rot(x[X_QUAT : X_QUAT + 4], R)
-    phi, theta, _ = euler_from_rot(R)
+    phi, theta, psi = euler_from_rot(R)
     if abs(phi) >= ATTITUDE_LIMIT or abs(theta) >= ATTITUDE_LIMIT:
-        return ST_ATTITUDE
-    return ST_OK
+        return ST_ATTITUDE, phi, theta, psi
+    return ST_OK, phi, theta, psi
+
+
+@jit
+def check_state(x: np.ndarray, R: np.ndarray) -> int:
+    """The exit code of the state ``x`` (:func:`check_angles`)."""
+    return check_angles(x, R)[0]
 
 
 @jit
@@ -176,6 +219,56 @@ def normalize_quat(x: np.ndarray) -> None:
     if n > 0.0:
         for i in range(6, 10):
             x[i] /= n
+
+
+@jit_inline
+def rk4_held(
+    P: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    dt: float,
+    t: float,
+    X: np.ndarray,
+    u: np.ndarray,
+    dist: np.ndarray,
+    ks: np.ndarray,
+    Xs: np.ndarray,
+    wp: np.ndarray,
+    air: Any,
+    wind: np.ndarray,
+    k: int,
+) -> None:
+    """One RK4 step of the plant from ``t`` = ``k`` dt with ``u`` held, into ``X``.
+
+    Stage j at t + c_j dt from X + c_j dt k_{j-1}; the air carrier ``air`` and the wind
+    table ``wind`` (:mod:`heliafc.model.air`), interpolated linearly to the stage time.
+    The inputs, and so the flapping sines and cosines, are the same at every stage.
+    """
+    uu = (u[0], u[1], u[2], u[3])
+    trig = flap_trig(u[0], u[1])
+    for j in range(4):
+        if j == 0:
+            ts, c = t, 0.0
+            xs = state_tuple(X)
+        else:
+            c = 1.0 if j == 3 else 0.5
+            for i in range(N_STATE):
+                Xs[i] = X[i] + c * dt * ks[j - 1, i]
+            ts = t + c * dt
+            xs = state_tuple(Xs)
+        if j != 2:
+            wx, wy, wz = stage_wind(air, wind, k, c)
+        d = disturbance_tuple(dist, ts, wp)
+        _, a, qd = plant_core(P, plant_kind, rotor_kind, air, xs, uu, trig, d, wx, wy, wz)
+        for i in range(3):
+            ks[j, i] = xs[3 + i]
+            ks[j, 3 + i] = a[i]
+            ks[j, 10 + i] = a[3 + i]
+        for i in range(4):
+            ks[j, 6 + i] = qd[i]
+    for i in range(N_STATE):
+        X[i] += dt / 6.0 * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
+    normalize_quat(X)
 
 
 @jit_inline
@@ -197,26 +290,50 @@ def plant_step(
     wind: np.ndarray,
     k: int,
 ) -> int:
-    """One RK4 step of the plant from ``t`` = ``k`` dt with ``u`` held; the exit code of
-    the new state.
-
-    Stage j at t + c_j dt from X + c_j dt k_{j-1}; the air carrier ``air`` and the wind
-    table ``wind`` (:mod:`heliafc.model.air`), interpolated linearly to the stage time.
-    """
-    wx, wy, wz = stage_wind(air, wind, k, 0.0)
-    plant_rhs(t, X, u, P, plant_kind, rotor_kind, dist, wp, R, ks[0], acc, air, wx, wy, wz)
-    for j in range(1, 4):
-        c = 1.0 if j == 3 else 0.5
-        for i in range(N_STATE):
-            Xs[i] = X[i] + c * dt * ks[j - 1, i]
-        if j != 2:
-            wx, wy, wz = stage_wind(air, wind, k, c)
-        ts = t + c * dt
-        plant_rhs(ts, Xs, u, P, plant_kind, rotor_kind, dist, wp, R, ks[j], acc, air, wx, wy, wz)
-    for i in range(N_STATE):
-        X[i] += dt / 6.0 * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
-    normalize_quat(X)
+    """One RK4 step of the plant from ``t`` = ``k`` dt with ``u`` held (:func:`rk4_held`);
+    the exit code of the new state (``acc``: unused scratch, kept for callers)."""
+    rk4_held(P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, air, wind, k)
     return check_state(X, R)
+
+
+@jit_inline
+def measure_accel(
+    P: np.ndarray,
+    opts: np.ndarray,
+    t: float,
+    X: np.ndarray,
+    u: np.ndarray,
+    dist: np.ndarray,
+    noise_row: np.ndarray,
+    acc_meas: np.ndarray,
+    R: np.ndarray,
+    wp: np.ndarray,
+    air: Any,
+    wind: np.ndarray,
+    k: int,
+) -> None:
+    """Measured accelerations at ``t`` = ``k`` dt with the inputs ``u`` and the wind of
+    step ``k`` (plant right-hand side plus the noise row) into ``acc_meas``; ``R`` of the
+    state."""
+    wx, wy, wz = stage_wind(air, wind, k, 0.0)
+    Rt, a, _ = plant_core(
+        P,
+        opts[O_PLANT],
+        opts[O_ROTOR],
+        air,
+        state_tuple(X),
+        (u[0], u[1], u[2], u[3]),
+        flap_trig(u[0], u[1]),
+        disturbance_tuple(dist, t, wp),
+        wx,
+        wy,
+        wz,
+    )
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = Rt[3 * i + j]
+    for i in range(6):
+        acc_meas[i] = a[i] + noise_row[i]
 
 
 @jit_inline
@@ -236,15 +353,9 @@ def measure(
     wind: np.ndarray,
     k: int,
 ) -> tuple[float, float, float]:
-    """Measured accelerations at ``t`` = ``k`` dt with the inputs ``u`` and the wind of
-    step ``k`` (plant right-hand side plus the noise row) into ``acc_meas``; ``R`` and the
-    returned ZYX Euler angles of the state."""
-    wx, wy, wz = stage_wind(air, wind, k, 0.0)
-    plant_rhs(
-        t, X, u, P, opts[O_PLANT], opts[O_ROTOR], dist, wp, R, xdot, acc_meas, air, wx, wy, wz
-    )
-    for i in range(6):
-        acc_meas[i] += noise_row[i]
+    """:func:`measure_accel`, and the ZYX Euler angles of the state (``xdot``: unused
+    scratch, kept for callers)."""
+    measure_accel(P, opts, t, X, u, dist, noise_row, acc_meas, R, wp, air, wind, k)
     return euler_from_rot(R)
 
 
@@ -268,22 +379,24 @@ def advance_held(
     n_rec: int,
 ) -> tuple[int, int, float]:
     """The plant over steps ``k0`` .. ``k1 - 1`` with the inputs ``u`` held: metrics and
-    recording at each step's start, then one RK4 step (:func:`plant_step`, as in the
+    recording at each step's start, then one RK4 step (:func:`rk4_held`, as in the
     kernel's sampled loop). The entry point for controllers outside the kernel (Python
     controllers, the gymnasium environment). ``air``, ``wind``: the run's air carrier and
     wind table (:mod:`heliafc.model.air`). Returns (status, rows recorded, time reached).
     """
     plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
     ks, Xs, wp = np.zeros((4, N_STATE)), np.zeros(N_STATE), np.zeros(9)
-    R, acc, ref = np.zeros((3, 3)), np.zeros(6), np.zeros(18)
+    R, ref = np.zeros((3, 3)), np.zeros(18)
+    quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
+    phi, theta, psi = euler_from_rot(R)
     for k in range(k0, k1):
         t = k * dt
-        n_rec = record_step(
-            k, t, X, u, acc_meas, ref0, ref_sines, record_every, out, metrics, n_rec, R, ref
+        reference_at(ref0, ref_sines, t, ref)
+        n_rec = record_at(
+            k, t, X, u, acc_meas, ref, phi, theta, psi, record_every, out, metrics, n_rec
         )
-        status = plant_step(
-            P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, R, acc, air, wind, k
-        )
+        rk4_held(P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, air, wind, k)
+        status, phi, theta, psi = check_angles(X, R)
         if status != ST_OK:
             return status, n_rec, (k + 1) * dt
     return ST_OK, n_rec, k1 * dt

@@ -43,13 +43,15 @@ from heliafc.model.layout import N_STATE, X_QUAT
 from heliafc.model.plant import plant_rhs
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.sim.advance import (
+    check_angles,
     check_state,
     finish_metrics,
     init_metrics,
-    measure,
+    measure_accel,
     normalize_quat,
-    plant_step,
+    record_at,
     record_step,
+    rk4_held,
     saturate_inputs,
 )
 from heliafc.sim.kernel_layout import (
@@ -269,7 +271,7 @@ def run_kernel(
     Sampled mode: every ``opts[O_SPS]`` RK4 steps the controller measures the
     accelerations (plant right-hand side at the held inputs plus the sample's
     noise row), updates its state and sets new inputs, held until the next
-    sample (:func:`heliafc.sim.advance.plant_step` per step). Continuous mode:
+    sample (:func:`heliafc.sim.advance.rk4_held` per step). Continuous mode:
     :func:`_run_continuous`.
     """
     if opts[O_CONTINUOUS] != 0:
@@ -305,7 +307,6 @@ def run_kernel(
     u_cmd = np.zeros(4)
     u = u0.copy()
     ref = np.zeros(18)
-    acc = np.zeros(6)
     acc_meas = np.zeros(6)
     init_metrics(metrics)
     plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
@@ -313,14 +314,15 @@ def run_kernel(
     n_rec = 0
     status = ST_OK
     t = 0.0
+    # R and the Euler angles of X, computed once per step (by the envelope check after it)
+    quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
+    phi, theta, psi = euler_from_rot(R)
     for k in range(n_steps + 1):
         t = k * dt
+        reference_at(ref0, ref_sines, t, ref)
         if k % sps == 0 and k < n_steps:
             nz = noise[(k // sps) % noise.shape[0]]
-            phi, theta, psi = measure(
-                P, opts, t, X, u, dist, nz, acc_meas, R, ks[0], wp, air, wind, k
-            )
-            reference_at(ref0, ref_sines, t, ref)
+            measure_accel(P, opts, t, X, u, dist, nz, acc_meas, R, wp, air, wind, k)
             if not controller_update(
                 ctrl,
                 t,
@@ -343,14 +345,13 @@ def run_kernel(
                 status = ST_SINGULAR
                 break
             saturate_inputs(P, saturate, u_cmd, u)
-        n_rec = record_step(
-            k, t, X, u, acc_meas, ref0, ref_sines, record_every, out, metrics, n_rec, R, ref
+        n_rec = record_at(
+            k, t, X, u, acc_meas, ref, phi, theta, psi, record_every, out, metrics, n_rec
         )
         if k == n_steps:
             break
-        status = plant_step(
-            P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, R, acc, air, wind, k
-        )
+        rk4_held(P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, air, wind, k)
+        status, phi, theta, psi = check_angles(X, R)
         if status != ST_OK:
             t = (k + 1) * dt
             break
