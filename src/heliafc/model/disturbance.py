@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from heliafc._jit import jit
+from heliafc._jit import jit_inline
 from heliafc.model.streams import GUST_STREAM, stream
 
 __all__ = [
@@ -196,7 +196,7 @@ def pack_disturbances(
     return np.ascontiguousarray(np.vstack(rows))
 
 
-@jit
+@jit_inline
 def disturbance_at(table: np.ndarray, t: float, out: np.ndarray) -> None:
     """Sum the disturbances at time ``t``.
 
