@@ -3,8 +3,8 @@
 The runs of ``heliafc montecarlo exp1 --vary mass=10% --vary Ixx=20%`` (both
 controllers, each run its own seed and draw, no traces) go through the
 campaign's own unit of work (:func:`~heliafc.experiments.campaign.worker.run_chunk`)
-on warm worker processes, in the chunks a campaign of that size uses, two
-ways: one ``simulate`` per run and controller (a custom run function), and
+on warm worker processes, in the chunks of a large campaign (at most a
+worker's share of the runs), two ways: one ``simulate`` per run and controller (a custom run function), and
 batched (one :func:`heliafc.sim.batch.simulate_batch` call per chunk and
 controller, the default path). Everything a run costs in a campaign is timed:
 its noise and disturbance draws, its set-up (``RunInputs``, the controller
@@ -82,7 +82,8 @@ def _occupy(_: int) -> int:
 
 def _pooled(plan: Plan, runs: int, workers: int, batched: bool) -> dict[str, Any]:
     """One campaign's runs on a fresh warm pool of ``workers`` processes."""
-    size = default_chunk_size(runs, workers, batched)
+    # the chunks of a large campaign, at most a worker's share of the runs
+    size = min(default_chunk_size(TEN_THOUSAND, workers, batched), math.ceil(runs / workers))
     ids = list(range(runs))
     chunks = [ids[k : k + size] for k in range(0, runs, size)]
     t0 = time.perf_counter()
