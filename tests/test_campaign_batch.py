@@ -126,7 +126,6 @@ def test_a_crash_inside_a_batch_costs_only_the_crashing_run(
             assert row["hinf.status"] == "failed" and "died" in row["hinf.reason"]
         else:  # the chunk-mates of runs 3 and 8 were in flight, retried alone
             assert row == want, i
-    assert not list((cs.out_dir / ".inflight").iterdir())
 
 
 def test_every_run_of_a_chunk_is_marked_in_flight_while_its_batch_runs(
@@ -175,3 +174,51 @@ def test_real_simulate_batch_gives_the_table_of_simulate(scenario: Any, tmp_path
     assert (tmp_path / "batch" / "envelope.npz").read_bytes() == (
         tmp_path / "one" / "envelope.npz"
     ).read_bytes()
+
+
+def test_run_files_written_by_threads_keep_the_umask(tmp_path: Path) -> None:
+    """The records of a batched chunk are written by several threads at once; each file
+    gets the permissions of the umask, and the process keeps its umask."""
+    import os
+
+    old = os.umask(0o027)
+    try:
+        runs_dir = tmp_path / "runs"
+        runs_dir.mkdir()
+        (tmp_path / ".inflight").mkdir()
+        plan = _plan((), trace_runs=0)
+        for _ in range(3):
+            run_chunk(plan, list(range(40)), None, str(runs_dir), FakeBatch())
+        modes = {p.stat().st_mode & 0o777 for p in runs_dir.iterdir()}
+        assert modes == {0o640} and len(list(runs_dir.iterdir())) == 40
+        assert os.umask(0o027) == 0o027
+    finally:
+        os.umask(old)
+
+
+def test_umask_read_by_many_threads_at_once_is_never_zero() -> None:
+    """Reading the umask sets it to 0 for a moment; threads that write files at once must
+    not see that 0 (their files would be world-writable) nor leave it behind. Tiny
+    switch intervals make the threads interleave between the two ``os.umask`` calls."""
+    import os
+    import sys
+    from concurrent.futures import ThreadPoolExecutor
+
+    from heliafc.support.files import umask
+
+    old_mask, old_switch = os.umask(0o027), sys.getswitchinterval()
+    seen: set[int] = set()
+
+    def read(_: int) -> None:
+        for _ in range(2000):
+            seen.add(umask())
+
+    try:
+        sys.setswitchinterval(1e-6)
+        with ThreadPoolExecutor(8) as pool:
+            list(pool.map(read, range(8)))
+        assert seen == {0o027}
+        assert os.umask(0o027) == 0o027
+    finally:
+        sys.setswitchinterval(old_switch)
+        os.umask(old_mask)

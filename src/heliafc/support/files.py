@@ -3,7 +3,9 @@
 A file is written to a temporary file in the same directory, flushed and
 fsynced, given the permissions the user's umask allows, and renamed into
 place with :func:`os.replace`: a reader (or a resumed campaign) sees either
-the old file or the complete new one, never a half-written one.
+the old file or the complete new one, never a half-written one. Several
+threads may write at once (their fsyncs then share the file system's journal
+commits).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import json
 import math
 import os
 import tempfile
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
@@ -21,10 +24,15 @@ import numpy as np
 __all__ = ["atomic_write", "clean_json", "umask", "write_json", "write_text"]
 
 
+_UMASK_LOCK = threading.Lock()
+
+
 def umask() -> int:
-    """The process's current umask (read without changing it for long)."""
-    mask = os.umask(0)
-    os.umask(mask)
+    """The process's current umask (read without changing it for long; threads that
+    write at once read it one at a time, so none sees the 0 set while it is read)."""
+    with _UMASK_LOCK:
+        mask = os.umask(0)
+        os.umask(mask)
     return mask
 
 

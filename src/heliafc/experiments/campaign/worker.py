@@ -14,6 +14,7 @@ import functools
 import importlib
 import signal
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -39,6 +40,9 @@ __all__ = [
 
 #: Reason recorded for a run whose worker process died under it on both attempts.
 CRASH_REASON = "worker process died while running it, twice"
+#: Threads that write the run files of a batched chunk at once: concurrent fsyncs share
+#: the file system's journal commits, many times faster than one after another.
+WRITERS = 16
 
 
 class RunFn(Protocol):
@@ -234,10 +238,11 @@ def run_chunk(
 
     With ``run_fn`` the runs execute one by one (:func:`run_one`); without it,
     as batches (:func:`run_batched`, with ``batch_fn`` or ``simulate_batch``).
-    With ``runs_dir`` each record is written there as soon as it is known, and
-    an empty marker ``.inflight/<id>`` beside ``runs/`` exists while the run is
-    executing (for a batch: every run of the chunk, until its record is
-    written), so the parent knows which runs a crashed worker was executing.
+    With ``runs_dir`` each record is written there as soon as it is known (the
+    records of a batched chunk by :data:`WRITERS` threads at once), and an empty
+    marker ``.inflight/<id>`` beside ``runs/`` exists while the run is executing
+    (for a batch: every run of the chunk, until its record is written), so the
+    parent knows which runs a crashed worker was executing.
     Without it (Dask), the caller writes the records.
     """
     rdir = None if runs_dir is None else Path(runs_dir)
@@ -261,7 +266,11 @@ def run_chunk(
     for marker in markers.values():
         if marker is not None:
             marker.touch()
-    return [done(record) for record in run_batched(plan, run_ids, batch_fn)]
+    records = run_batched(plan, run_ids, batch_fn)
+    if rdir is None or len(records) < 2:
+        return [done(record) for record in records]
+    with ThreadPoolExecutor(max_workers=min(WRITERS, len(records))) as writers:
+        return list(writers.map(done, records))
 
 
 def ignore_sigint() -> None:
