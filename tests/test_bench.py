@@ -413,6 +413,7 @@ def test_other_load_rule() -> None:
                 "samp_plain_s",
                 "campaign_runs",
                 "campaign_s",
+                "campaign_machinery_runs",
             )
         },
     }
@@ -470,6 +471,7 @@ def test_quick_benchmark_run(tmp_path: Path) -> None:
     assert set(mc["setup"]) == {"hinf", "afc_hinf"}
     assert all(0 < s["prepare_share"] < 1 for s in mc["setup"].values())
     assert "projected_10000" not in mc  # quick runs are shorter than exp1
+    assert mc["machinery"]["runs"] == 100 and mc["machinery"]["wall_s"] > 0
     # the record rewrote the blocks of the stages run, in place, and kept the others
     written = blocks(res)
     text = doc.read_text(encoding="utf-8")
@@ -504,6 +506,7 @@ def test_vectorization_report_is_passed_on_or_said_missing(monkeypatch: pytest.M
             "controllers": ["hinf"],
             "vary": ["mass=10%"],
             "rows": [],
+            "machinery": {"runs": 10, "workers": 2, "wall_s": 1.0, "per_run_ms": 100.0},
             "setup": {
                 "hinf": {**setup, "noise_rows": 10, "prepare_share": 0.1, "noise_share": 0.05}
             },

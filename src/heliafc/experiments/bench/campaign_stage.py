@@ -23,15 +23,18 @@ import functools
 import importlib
 import math
 import os
+import tempfile
 import time
 from collections.abc import Sequence
+from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from heliafc.experiments.bench.measure import Context, stats, timed
 from heliafc.experiments.bench.report import fmt
-from heliafc.experiments.campaign.runner import campaign_plan, default_chunk_size
+from heliafc.experiments.campaign.runner import campaign_plan, default_chunk_size, run_campaign
 from heliafc.experiments.campaign.seeding import as_vary
 from heliafc.experiments.campaign.worker import Plan, run_chunk
 from heliafc.experiments.scenario import load_scenario
@@ -107,6 +110,48 @@ def _pooled(plan: Plan, runs: int, workers: int, batched: bool) -> dict[str, Any
     }
 
 
+@dataclasses.dataclass(frozen=True)
+class _Replay:
+    """A batch function that simulates nothing: every run of a controller gets the result
+    of one real run of it (status, reason, end time, metrics), so that a campaign's own
+    cost is what is left."""
+
+    results: tuple[tuple[str, SimpleNamespace], ...]
+
+    def __call__(self, helicopters: Sequence[Any], configs: Sequence[Any]) -> list[Any]:
+        table = dict(self.results)
+        return [table[c.controller] for c in configs]
+
+
+def _machinery(plan: Plan, runs: int, workers: int) -> dict[str, Any]:
+    """``run_campaign`` of ``runs`` runs on ``workers`` processes with :class:`_Replay`:
+    seeds, draws, records, run files, table, summary and figures, pool start included."""
+    design, heli = _design(plan), plan.helicopter
+    replay = []
+    for ctrl, cfg in plan.configs:
+        r = simulate(heli, cfg, design)
+        status, metrics = r.status.value, r.metrics
+        replay.append(
+            (ctrl, SimpleNamespace(status=status, reason=r.reason, t_end=r.t_end, metrics=metrics))
+        )
+    scen = load_scenario(SCENARIO).replace(duration=plan.configs[0][1].duration)
+    with tempfile.TemporaryDirectory(prefix="heliafc-bench-campaign-") as tmp:
+        t0 = time.perf_counter()
+        run_campaign(
+            scen,
+            runs,
+            Path(tmp) / "camp",
+            vary=VARY,
+            seed=1,
+            workers=workers,
+            progress=False,
+            batch_fn=_Replay(tuple(replay)),
+            trace_runs=0,
+        )
+        wall = time.perf_counter() - t0
+    return {"runs": runs, "workers": workers, "wall_s": wall, "per_run_ms": wall / runs * 1e3}
+
+
 def _setup_share(plan: Plan, repeat: int) -> dict[str, Any]:
     """Per controller, on one core: a whole run, its set-up alone, its noise draw alone."""
     design, heli = _design(plan), plan.helicopter
@@ -155,6 +200,9 @@ def campaign_stage(ctx: Context) -> dict[str, Any]:
             ctx.progress(f"{path}, {workers} worker(s)")
             rows.append(_pooled(plan, runs, workers, path == "batched"))
     ctx.progress("set-up share")
+    setup = _setup_share(plan, ctx.plan.repeat)
+    ctx.progress("campaign machinery alone")
+    machinery = _machinery(plan, ctx.plan.campaign_machinery_runs, ctx.plan.workers)
     out: dict[str, Any] = {
         "scenario": SCENARIO,
         "vary": list(VARY),
@@ -162,14 +210,19 @@ def campaign_stage(ctx: Context) -> dict[str, Any]:
         "runs": runs,
         "duration_s": duration,
         "rows": rows,
-        "setup": _setup_share(plan, ctx.plan.repeat),
+        "setup": setup,
+        "machinery": machinery,
         "vectorization": vectorization(),
     }
     best = max((r for r in rows if r["path"] == "batched"), key=lambda r: r["workers"])
     if math.isclose(duration, load_scenario(SCENARIO).duration):
+        sims = TEN_THOUSAND * len(plan.configs) / best["sims_per_min"] * 60.0
+        rest = machinery["per_run_ms"] * 1e-3 * TEN_THOUSAND
         out["projected_10000"] = {
             "workers": best["workers"],
-            "wall_s": TEN_THOUSAND * len(plan.configs) / best["sims_per_min"] * 60.0,
+            "simulations_s": sims,
+            "machinery_s": rest,
+            "wall_s": sims + rest,
         }
     return out
 
@@ -193,13 +246,23 @@ def campaign_section(res: dict[str, Any]) -> list[str]:
             f"| {fmt(r['sims_per_min'])} | {fmt(r['runs_per_min'])} | {r['failed']} "
             f"| {fmt(r['pool_start_s'])} s |"
         )
+    m = c["machinery"]
+    lines += [
+        "",
+        f"The campaign's own cost, measured with a batch function that returns a stored result "
+        f"at once (seeds, draws, records, run files, table, summary, figures and the pool "
+        f"start): {m['runs']} runs on {m['workers']} workers in {fmt(m['wall_s'])} s, "
+        f"{fmt(m['per_run_ms'])} ms per run.",
+    ]
     if "projected_10000" in c:
         p = c["projected_10000"]
         lines += [
             "",
-            f"At the batched rate on {p['workers']} workers, {TEN_THOUSAND} runs would take "
-            f"{fmt(p['wall_s'])} s ({fmt(p['wall_s'] / 60.0)} min), pool start, outputs and "
-            "figures not included (a projection from this measurement, not a timed campaign).",
+            f"Projected from these two measurements (not a timed campaign): {TEN_THOUSAND} runs "
+            f"on {p['workers']} workers would take {fmt(p['simulations_s'])} s of batched "
+            f"simulations plus {fmt(p['machinery_s'])} s of the campaign's own cost, "
+            f"{fmt(p['wall_s'])} s ({fmt(p['wall_s'] / 60.0)} min; the records are counted in "
+            "both, so this errs long).",
         ]
     lines += [
         "",

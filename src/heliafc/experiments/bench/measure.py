@@ -59,6 +59,8 @@ class Plan:
     #: Runs and duration (s) of the campaign stage's exp1 campaign.
     campaign_runs: int = 64
     campaign_s: float = 100.0
+    #: Runs of the campaign stage's campaign without simulations (its own cost).
+    campaign_machinery_runs: int = 10000
     #: Extra options of the timed ``heliafc reproduce`` (none: the whole paper).
     reproduce_args: tuple[str, ...] = ()
 
@@ -82,6 +84,7 @@ def make_plan(quick: bool, workers: int) -> Plan:
             samp_plain_s=0.02,
             campaign_runs=8,
             campaign_s=2.0,
+            campaign_machinery_runs=100,
             reproduce_args=("--rotor", "linear", "--duration", "1"),
         )
     return Plan(

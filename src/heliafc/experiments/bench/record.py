@@ -226,7 +226,7 @@ def run_block(res: dict[str, Any]) -> str:
         f"Plan: headline and controllers {fmt(p['headline_s'])} s runs, best of {p['repeat']}; "
         f"batch {p['batch_runs']} runs of {fmt(p['batch_s'])} s on {p['workers']} workers; "
         f"campaign {p['campaign_runs']} runs of {fmt(p['campaign_s'])} s on 1 and "
-        f"{p['workers']} workers; "
+        f"{p['workers']} workers ({p['campaign_machinery_runs']} without simulations); "
         f"heliafc's timing on each comparison loop over {fmt(p['cont_s'])} s; continuous-loop "
         f"errors at t = {fmt(p['acc_horizon'])} s (python-control {fmt(p['pc_horizon'])} s); "
         f"plain-Python runs {fmt(p['plain_s'])} s (alternatives {fmt(p['plain_alt_s'])} s); "
