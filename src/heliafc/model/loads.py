@@ -52,13 +52,14 @@ from heliafc.model.layout import (
     S_TT1,
     S_TT2,
 )
-from heliafc.model.rotor import rotor_thrust_torque
+from heliafc.model.rotor import BEMT_LANES, bemt_lanes, rotor_thrust_torque
 from heliafc.model.rotor_forward import forward_thrust_torque
 
 __all__ = [
     "DESIGN",
     "FULL",
     "ROTOR_BEMT",
+    "ROTOR_BEMT_LANES",
     "ROTOR_LINEAR",
     "ROTOR_PRINTED",
     "design_loads4",
@@ -72,6 +73,9 @@ __all__ = [
 
 FULL, DESIGN = 0, 1
 ROTOR_BEMT, ROTOR_PRINTED, ROTOR_LINEAR = 0, 1, 2
+#: The bemt rotor in loops vectorized across runs (NaN where it needs its series, the lanes
+#: then recomputed with ``ROTOR_BEMT``); internal, in still air only.
+ROTOR_BEMT_LANES = BEMT_LANES
 
 Wrench = tuple[float, float, float, float, float, float]
 
@@ -82,8 +86,21 @@ def flap_trig(a1s: float, b1s: float) -> tuple[float, float, float, float]:
     return math.sin(a1s), math.cos(a1s), math.sin(b1s), math.cos(b1s)
 
 
-@jit
+@jit_inline
 def _rotor(P: np.ndarray, base: int, kind: int, theta: float, vc: float) -> tuple[float, float]:
+    if kind == ROTOR_BEMT_LANES:
+        return bemt_lanes(
+            theta,
+            vc,
+            P[base + R_RHO],
+            P[base + R_OMEGA],
+            P[base + R_A],
+            P[base + R_B],
+            P[base + R_C],
+            P[base + R_R1],
+            P[base + R_R0],
+            P[base + R_CD],
+        )
     return rotor_thrust_torque(
         kind,
         theta,
@@ -99,7 +116,7 @@ def _rotor(P: np.ndarray, base: int, kind: int, theta: float, vc: float) -> tupl
     )
 
 
-@jit
+@jit_inline
 def rotor_loads4(
     P: np.ndarray, rotor_kind: int, thM: float, thT: float, vc_main: float, vc_tail: float
 ) -> tuple[float, float, float, float]:
@@ -115,7 +132,7 @@ def rotor_loads4(
     return TM, QM, TT, QT
 
 
-@jit
+@jit_inline
 def hub_climb_speeds(
     P: np.ndarray, vby: float, vbz: float, p: float, q: float, r: float
 ) -> tuple[float, float]:
@@ -123,7 +140,7 @@ def hub_climb_speeds(
     return -(vbz + p * P[P_YM] + q * P[P_LM]), -(vby + p * P[P_HT] - r * P[P_LT])
 
 
-@jit
+@jit_inline
 def wrench(
     P: np.ndarray,
     a1s: float,
@@ -156,7 +173,7 @@ def wrench(
     )
 
 
-@jit
+@jit_inline
 def design_loads4(
     P: np.ndarray, a1s: float, b1s: float, thM: float, thT: float
 ) -> tuple[float, float, float, float]:
@@ -171,7 +188,7 @@ def design_loads4(
     return TM, L, M, N
 
 
-@jit
+@jit_inline
 def still_loads(
     P: np.ndarray,
     plant_kind: int,

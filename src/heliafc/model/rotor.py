@@ -32,14 +32,16 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from heliafc._jit import jit
+from heliafc._jit import jit, jit_inline
 
 if TYPE_CHECKING:
     from heliafc.params import Rotor
 
 __all__ = [
     "BEMT",
+    "BEMT_LANES",
     "PRINTED",
+    "bemt_lanes",
     "printed_linear_terms",
     "rotor_thrust_torque",
     "rotor_thrust_torque_quadrature",
@@ -48,6 +50,9 @@ __all__ = [
 
 BEMT: int = 0
 PRINTED: int = 1
+#: ``BEMT`` for loops vectorized across runs: NaN where the closed form needs its series
+#: (:func:`_deviation_lanes`); those lanes are recomputed with ``BEMT``. Not a user's model.
+BEMT_LANES: int = 3
 
 _PI = math.pi
 # Series are used for |x| = |m2 theta R1 / m5| <= _X_SERIES; 0.25**27 < 1e-16.
@@ -55,13 +60,13 @@ _X_SERIES = 0.25
 _N_SERIES = 60
 
 
-@jit
+@jit_inline
 def _pint(k: int, R1: float, R0: float) -> float:
     """Int_{R0}^{R1} r^k dr."""
     return (R1 ** (k + 1) - R0 ** (k + 1)) / (k + 1)
 
 
-@jit
+@jit_inline
 def _g1(r: float, m5: float, beta: float) -> float:
     """Antiderivative of r sqrt(m5 + beta r); 0 where the radicand is <= 0. Eq. (7)."""
     q = m5 + beta * r
@@ -70,7 +75,7 @@ def _g1(r: float, m5: float, beta: float) -> float:
     return 2.0 * (3.0 * beta * r - 2.0 * m5) * q * math.sqrt(q) / (15.0 * beta * beta)  # Eq. (7)
 
 
-@jit
+@jit_inline
 def _g2(r: float, m5: float, beta: float) -> float:
     """Antiderivative of r^2 sqrt(m5 + beta r) (the n8 term of Eq. (8))."""
     q = m5 + beta * r
@@ -78,6 +83,57 @@ def _g2(r: float, m5: float, beta: float) -> float:
         return 0.0
     poly = 15.0 * beta * beta * r * r - 12.0 * m5 * beta * r + 8.0 * m5 * m5
     return 2.0 * poly * q * math.sqrt(q) / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
+
+
+@jit_inline
+def _series_needed(m5: float, beta: float, R1: float) -> bool:
+    """Whether :func:`_deviation_integrals` takes the series: ``|beta| R1 <= 0.25 m5``."""
+    return m5 > 0.0 and abs(beta) * R1 <= _X_SERIES * m5
+
+
+@jit
+def _deviation_series(
+    m5: float, beta: float, R1: float, R0: float, s0: float
+) -> tuple[float, float, float, float]:
+    """The moments of :func:`_deviation_integrals` by the binomial series; s0 = sqrt(m5)."""
+    z = beta / m5
+    c1 = 1.0  # binom(1/2, k)
+    c32 = 1.0  # binom(3/2, k)
+    t1 = R1 * R1  # z^k R1^(k+2), starts at k = 0
+    t0 = R0 * R0
+    s11 = 0.0
+    s12 = 0.0
+    s21 = 0.0
+    s31 = 0.0
+    for k in range(1, _N_SERIES):
+        c1 *= (1.5 - k) / k
+        c32 *= (2.5 - k) / k
+        t1 *= z * R1
+        t0 *= z * R0
+        p1 = (t1 - t0) / (k + 2)  # z^k Int r^(k+1) dr
+        p2 = (t1 * R1 - t0 * R0) / (k + 3)  # z^k Int r^(k+2) dr
+        s11 += c1 * p1
+        s12 += c1 * p2
+        if k >= 2:
+            s21 += -2.0 * c1 * p1
+        if k >= 3:
+            s31 += (c32 + 3.0 * c1) * p1
+        if abs(t1) < 1e-18 * R1 * R1:
+            break
+    return s0 * s11, s0 * s12, s0 * s0 * s21, s0 * s0 * s0 * s31
+
+
+@jit_inline
+def _deviation_closed(
+    m5: float, beta: float, R1: float, R0: float, s0: float
+) -> tuple[float, float, float, float]:
+    """The moments of :func:`_deviation_integrals` by the antiderivatives (beta > 0)."""
+    m11 = _g1(R1, m5, beta) - _g1(R0, m5, beta) - s0 * _pint(1, R1, R0)
+    m12 = _g2(R1, m5, beta) - _g2(R0, m5, beta) - s0 * _pint(2, R1, R0)
+    p2 = _pint(2, R1, R0)
+    m21 = beta * p2 - 2.0 * s0 * m11
+    m31 = beta * m12 - 2.0 * s0 * beta * p2 + 4.0 * s0 * s0 * m11
+    return m11, m12, m21, m31
 
 
 @jit
@@ -96,41 +152,26 @@ def _deviation_integrals(
     if beta == 0.0:
         return 0.0, 0.0, 0.0, 0.0
     s0 = math.sqrt(m5)
-    if m5 > 0.0 and abs(beta) * R1 <= _X_SERIES * m5:
-        z = beta / m5
-        c1 = 1.0  # binom(1/2, k)
-        c32 = 1.0  # binom(3/2, k)
-        t1 = R1 * R1  # z^k R1^(k+2), starts at k = 0
-        t0 = R0 * R0
-        s11 = 0.0
-        s12 = 0.0
-        s21 = 0.0
-        s31 = 0.0
-        for k in range(1, _N_SERIES):
-            c1 *= (1.5 - k) / k
-            c32 *= (2.5 - k) / k
-            t1 *= z * R1
-            t0 *= z * R0
-            p1 = (t1 - t0) / (k + 2)  # z^k Int r^(k+1) dr
-            p2 = (t1 * R1 - t0 * R0) / (k + 3)  # z^k Int r^(k+2) dr
-            s11 += c1 * p1
-            s12 += c1 * p2
-            if k >= 2:
-                s21 += -2.0 * c1 * p1
-            if k >= 3:
-                s31 += (c32 + 3.0 * c1) * p1
-            if abs(t1) < 1e-18 * R1 * R1:
-                break
-        return s0 * s11, s0 * s12, s0 * s0 * s21, s0 * s0 * s0 * s31
-    m11 = _g1(R1, m5, beta) - _g1(R0, m5, beta) - s0 * _pint(1, R1, R0)
-    m12 = _g2(R1, m5, beta) - _g2(R0, m5, beta) - s0 * _pint(2, R1, R0)
-    p2 = _pint(2, R1, R0)
-    m21 = beta * p2 - 2.0 * s0 * m11
-    m31 = beta * m12 - 2.0 * s0 * beta * p2 + 4.0 * s0 * s0 * m11
+    if _series_needed(m5, beta, R1):
+        return _deviation_series(m5, beta, R1, R0, s0)
+    return _deviation_closed(m5, beta, R1, R0, s0)
+
+
+@jit_inline
+def _deviation_lanes(
+    m5: float, beta: float, R1: float, R0: float
+) -> tuple[float, float, float, float]:
+    """:func:`_deviation_integrals` where it takes the antiderivatives, NaN where it would
+    not (beta = 0 or the series): branch-free, for loops vectorized across runs, which
+    recompute the NaN cases with :func:`_deviation_integrals`."""
+    s0 = math.sqrt(m5)
+    m11, m12, m21, m31 = _deviation_closed(m5, beta, R1, R0, s0)
+    if beta == 0.0 or _series_needed(m5, beta, R1):
+        return math.nan, math.nan, math.nan, math.nan
     return m11, m12, m21, m31
 
 
-@jit
+@jit_inline
 def _bemt_nonneg(
     theta: float,
     vc: float,
@@ -142,14 +183,19 @@ def _bemt_nonneg(
     R1: float,
     R0: float,
     cd: float,
+    lanes: bool,
 ) -> tuple[float, float]:
-    """BEMT thrust and torque for theta >= 0 (the u >= 0 root of the quadratic)."""
+    """BEMT thrust and torque for theta >= 0 (the u >= 0 root of the quadratic); with
+    ``lanes`` NaN where the moments need the series (:func:`_deviation_lanes`)."""
     A = 0.5 * a * b * c * Omega  # (Omega/2) a b c; m1 = A + 4 pi Vc, Eq. (9)
     s0 = abs(A - 4.0 * _PI * vc)  # sqrt(m5), m5 = m1^2 - Vc m2 / Omega = (A - 4 pi Vc)^2
     m5 = s0 * s0
     beta = 16.0 * _PI * Omega * A * theta  # m4 = m2 theta, m2 = 8 pi Omega^2 a b c, Eq. (9)
     u0 = max(0.0, vc - A / (4.0 * _PI))  # inflow at theta = 0, exactly
-    m11, _m12, m21, m31 = _deviation_integrals(m5, beta, R1, R0)
+    if lanes:
+        m11, _m12, m21, m31 = _deviation_lanes(m5, beta, R1, R0)
+    else:
+        m11, _m12, m21, m31 = _deviation_integrals(m5, beta, R1, R0)
     p1 = _pint(1, R1, R0)
     ksa = s0 - A
     # w = Omega r theta - u = (D^2 + 2 (s0 - A) D) / (16 pi A) - u0, u = u0 + D / (8 pi)
@@ -166,6 +212,25 @@ def _bemt_nonneg(
     # Q = n1 [(a/Omega^2) Int r w u dr + cd (R1^4 - R0^4)/4]; n1 a / Omega^2 = rho A / Omega
     Q = rho * A / Omega * int_rwu + n1 * cd * _pint(3, R1, R0)  # Eq. (8)
     return T, Q
+
+
+@jit_inline
+def bemt_lanes(
+    theta: float,
+    vc: float,
+    rho: float,
+    Omega: float,
+    a: float,
+    b: float,
+    c: float,
+    R1: float,
+    R0: float,
+    cd: float,
+) -> tuple[float, float]:
+    """:func:`rotor_thrust_torque` of ``BEMT_LANES``, inlined into loops across runs."""
+    sgn = 1.0 if theta >= 0.0 else -1.0
+    T, Q = _bemt_nonneg(sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, True)
+    return sgn * T, Q
 
 
 @jit
@@ -256,19 +321,21 @@ def rotor_thrust_torque(
     ----------
     He and Han (2010), Eq. (7)-(10); derivation and repairs in docs/rotor.md.
     """
-    if kind == BEMT:
-        if theta >= 0.0:
-            return _bemt_nonneg(theta, vc, rho, Omega, a, b, c, R1, R0, cd)
-        T, Q = _bemt_nonneg(-theta, -vc, rho, Omega, a, b, c, R1, R0, cd)
-        return -T, Q
+    if kind == BEMT or kind == BEMT_LANES:
+        # the symmetry as a factor +-1 (exact), so that loops across runs need no branch
+        sgn = 1.0 if theta >= 0.0 else -1.0
+        T, Q = _bemt_nonneg(
+            sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, kind == BEMT_LANES
+        )
+        return sgn * T, Q
     if kind == PRINTED:
         T = _printed_thrust(theta, vc, rho, Omega, a, b, c, R1, R0)  # Eq. (7)
         if theta >= 0.0:
-            Q = _bemt_nonneg(theta, vc, rho, Omega, a, b, c, R1, R0, cd)[1]  # Eq. (8)
+            Q = _bemt_nonneg(theta, vc, rho, Omega, a, b, c, R1, R0, cd, False)[1]  # Eq. (8)
         else:
-            Q = _bemt_nonneg(-theta, -vc, rho, Omega, a, b, c, R1, R0, cd)[1]
+            Q = _bemt_nonneg(-theta, -vc, rho, Omega, a, b, c, R1, R0, cd, False)[1]
         return T, Q
-    raise ValueError("unknown rotor model kind (BEMT = 0, PRINTED = 1)")
+    raise ValueError("unknown rotor model kind (BEMT = 0, PRINTED = 1, BEMT_LANES = 3)")
 
 
 def thrust_torque(kind: int, theta: float, vc: float, rotor: Rotor) -> tuple[float, float]:
