@@ -13,6 +13,7 @@ inputs held over a step and are computed once per step.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -52,14 +53,13 @@ from heliafc.model.layout import (
     S_TT1,
     S_TT2,
 )
-from heliafc.model.rotor import BEMT_LANES, bemt_lanes, rotor_thrust_torque
+from heliafc.model.rotor import bemt_lanes, rotor_thrust_torque
 from heliafc.model.rotor_forward import forward_thrust_torque
 
 __all__ = [
     "DESIGN",
     "FULL",
     "ROTOR_BEMT",
-    "ROTOR_BEMT_LANES",
     "ROTOR_LINEAR",
     "ROTOR_PRINTED",
     "design_loads4",
@@ -67,15 +67,13 @@ __all__ = [
     "hub_climb_speeds",
     "rotor_loads4",
     "still_loads",
+    "still_loads_lanes",
     "wind_loads",
     "wrench",
 ]
 
 FULL, DESIGN = 0, 1
 ROTOR_BEMT, ROTOR_PRINTED, ROTOR_LINEAR = 0, 1, 2
-#: The bemt rotor in loops vectorized across runs (NaN where it needs its series, the lanes
-#: then recomputed with ``ROTOR_BEMT``); internal, in still air only.
-ROTOR_BEMT_LANES = BEMT_LANES
 
 Wrench = tuple[float, float, float, float, float, float]
 
@@ -86,21 +84,8 @@ def flap_trig(a1s: float, b1s: float) -> tuple[float, float, float, float]:
     return math.sin(a1s), math.cos(a1s), math.sin(b1s), math.cos(b1s)
 
 
-@jit_inline
+@jit
 def _rotor(P: np.ndarray, base: int, kind: int, theta: float, vc: float) -> tuple[float, float]:
-    if kind == ROTOR_BEMT_LANES:
-        return bemt_lanes(
-            theta,
-            vc,
-            P[base + R_RHO],
-            P[base + R_OMEGA],
-            P[base + R_A],
-            P[base + R_B],
-            P[base + R_C],
-            P[base + R_R1],
-            P[base + R_R0],
-            P[base + R_CD],
-        )
     return rotor_thrust_torque(
         kind,
         theta,
@@ -116,7 +101,7 @@ def _rotor(P: np.ndarray, base: int, kind: int, theta: float, vc: float) -> tupl
     )
 
 
-@jit_inline
+@jit
 def rotor_loads4(
     P: np.ndarray, rotor_kind: int, thM: float, thT: float, vc_main: float, vc_tail: float
 ) -> tuple[float, float, float, float]:
@@ -132,7 +117,7 @@ def rotor_loads4(
     return TM, QM, TT, QT
 
 
-@jit_inline
+@jit
 def hub_climb_speeds(
     P: np.ndarray, vby: float, vbz: float, p: float, q: float, r: float
 ) -> tuple[float, float]:
@@ -140,7 +125,7 @@ def hub_climb_speeds(
     return -(vbz + p * P[P_YM] + q * P[P_LM]), -(vby + p * P[P_HT] - r * P[P_LT])
 
 
-@jit_inline
+@jit
 def wrench(
     P: np.ndarray,
     a1s: float,
@@ -173,7 +158,7 @@ def wrench(
     )
 
 
-@jit_inline
+@jit
 def design_loads4(
     P: np.ndarray, a1s: float, b1s: float, thM: float, thT: float
 ) -> tuple[float, float, float, float]:
@@ -188,7 +173,7 @@ def design_loads4(
     return TM, L, M, N
 
 
-@jit_inline
+@jit
 def still_loads(
     P: np.ndarray,
     plant_kind: int,
@@ -208,6 +193,41 @@ def still_loads(
         return 0.0, 0.0, -TMs, L, M, N  # Eq. (12): thrust along -z_body only
     vc_main, vc_tail = hub_climb_speeds(P, vby, vbz, p, q, r)
     TM, QM, TT, QT = rotor_loads4(P, rotor_kind, u[2], u[3], vc_main, vc_tail)
+    return wrench(P, u[0], u[1], trig, TM, QM, TT, QT)
+
+
+@jit_inline
+def _rotor_lanes(P: np.ndarray, base: int, theta: float, vc: float) -> tuple[float, float]:
+    return bemt_lanes(
+        theta,
+        vc,
+        P[base + R_RHO],
+        P[base + R_OMEGA],
+        P[base + R_A],
+        P[base + R_B],
+        P[base + R_C],
+        P[base + R_R1],
+        P[base + R_R0],
+        P[base + R_CD],
+    )
+
+
+@jit_inline
+def still_loads_lanes(
+    P: Any,
+    u: tuple[float, float, float, float],
+    trig: tuple[float, float, float, float],
+    vby: float,
+    vbz: float,
+    p: float,
+    q: float,
+    r: float,
+) -> Wrench:
+    """:func:`still_loads` of the truth plant with the bemt rotor as loops across runs take it
+    (:func:`~heliafc.model.rotor.bemt_lanes`: NaN where the moments need their series)."""
+    vc_main, vc_tail = hub_climb_speeds(P, vby, vbz, p, q, r)
+    TM, QM = _rotor_lanes(P, P_MAIN, u[2], vc_main)  # Eq. (7), (8)
+    TT, QT = _rotor_lanes(P, P_TAIL, u[3], vc_tail)
     return wrench(P, u[0], u[1], trig, TM, QM, TT, QT)
 
 

@@ -28,6 +28,7 @@ from heliafc.model.loads import (
     hub_climb_speeds,
     rotor_loads4,
     still_loads,
+    still_loads_lanes,
     wind_loads,
     wrench,
 )
@@ -40,6 +41,7 @@ __all__ = [
     "ROTOR_PRINTED",
     "design_loads",
     "plant_core",
+    "plant_core_lanes",
     "plant_rhs",
     "rotor_loads",
     "state_tuple",
@@ -71,12 +73,64 @@ def state_tuple(x: np.ndarray) -> tuple[float, ...]:
 
 
 @jit_inline
+def _rotation(q0: float, q1: float, q2: float, q3: float) -> F9:
+    """Eq. (1): R (body -> NED) of the unit quaternion, row by row."""
+    return (
+        1.0 - 2.0 * (q2 * q2 + q3 * q3),
+        2.0 * (q1 * q2 - q0 * q3),
+        2.0 * (q1 * q3 + q0 * q2),
+        2.0 * (q1 * q2 + q0 * q3),
+        1.0 - 2.0 * (q1 * q1 + q3 * q3),
+        2.0 * (q2 * q3 - q0 * q1),
+        2.0 * (q1 * q3 - q0 * q2),
+        2.0 * (q2 * q3 + q0 * q1),
+        1.0 - 2.0 * (q1 * q1 + q2 * q2),
+    )
+
+
+@jit_inline
+def _body_vyz(Rt: F9, vx: float, vy: float, vz: float) -> tuple[float, float]:
+    """The y and z body components R^T v of the NED velocity (vx, vy, vz)."""
+    return Rt[1] * vx + Rt[4] * vy + Rt[7] * vz, Rt[2] * vx + Rt[5] * vy + Rt[8] * vz
+
+
+@jit_inline
+def _dynamics(
+    P: Any, Rt: F9, w: tuple[float, float, float, float, float, float], d: F9, x: Any
+) -> tuple[tuple[float, float, float, float, float, float], F4]:
+    """The accelerations [p'' (NED), w'] under the body wrench ``w`` and the disturbance sums
+    ``d``, and q', Eq. (1), (4)."""
+    X, Y, Z, L, M, N = w
+    q0, q1, q2, q3 = x[6], x[7], x[8], x[9]
+    p, q, r = x[10], x[11], x[12]
+    m = P[P_M]
+    Ixx, Iyy, Izz = P[P_IXX], P[P_IYY], P[P_IZZ]
+    # Eq. (1), (4): p'' = g e_z + R F / m + inertial disturbance / m
+    fx, fy, fz = X + d[3], Y + d[4], Z + d[5]
+    a0 = (Rt[0] * fx + Rt[1] * fy + Rt[2] * fz + d[0]) / m
+    a1 = (Rt[3] * fx + Rt[4] * fy + Rt[5] * fz + d[1]) / m
+    a2 = (Rt[6] * fx + Rt[7] * fy + Rt[8] * fz + d[2]) / m + P[P_G]
+    # Eq. (1): w' = I^-1 (M - w x I w), diagonal inertia
+    a3 = (L + d[6] - (Izz - Iyy) * q * r) / Ixx
+    a4 = (M + d[7] - (Ixx - Izz) * r * p) / Iyy
+    a5 = (N + d[8] - (Iyy - Ixx) * p * q) / Izz
+    # Eq. (1): R' = R w^, as q' = q (x) [0, w] / 2
+    qd = (
+        0.5 * (-q1 * p - q2 * q - q3 * r),
+        0.5 * (q0 * p + q2 * r - q3 * q),
+        0.5 * (q0 * q + q3 * p - q1 * r),
+        0.5 * (q0 * r + q1 * q - q2 * p),
+    )
+    return (a0, a1, a2, a3, a4, a5), qd
+
+
+@jit_inline
 def plant_core(
-    P: np.ndarray,
+    P: Any,
     plant_kind: int,
     rotor_kind: int,
     air: Any,
-    x: tuple[float, ...],
+    x: Any,
     u: F4,
     trig: F4,
     d: F9,
@@ -91,52 +145,35 @@ def plant_core(
     disturbance sums of :func:`~heliafc.model.disturbance.disturbance_at`;
     (wx, wy, wz): the wind (NED, m/s). Returns the rotation body -> NED
     row by row (9), the accelerations [p'' (NED), w'] (6) and the quaternion
-    derivative (4); the rest of x' is the velocity.
+    derivative (4); the rest of x' is the velocity. ``P``: the parameter vector
+    (an array, or a tuple in loops across runs).
     """
-    q0, q1, q2, q3 = x[6], x[7], x[8], x[9]
+    Rt = _rotation(x[6], x[7], x[8], x[9])
     p, q, r = x[10], x[11], x[12]
-    # Eq. (1): R of the unit quaternion (body -> NED)
-    R00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
-    R01 = 2.0 * (q1 * q2 - q0 * q3)
-    R02 = 2.0 * (q1 * q3 + q0 * q2)
-    R10 = 2.0 * (q1 * q2 + q0 * q3)
-    R11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
-    R12 = 2.0 * (q2 * q3 - q0 * q1)
-    R20 = 2.0 * (q1 * q3 - q0 * q2)
-    R21 = 2.0 * (q2 * q3 + q0 * q1)
-    R22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
-    m = P[P_M]
-    Ixx, Iyy, Izz = P[P_IXX], P[P_IYY], P[P_IZZ]
     if still_air(air):  # a compile-time constant: the wind code is not compiled in still air
-        vby = R01 * x[3] + R11 * x[4] + R21 * x[5]  # body velocity R^T v
-        vbz = R02 * x[3] + R12 * x[4] + R22 * x[5]
-        X, Y, Z, L, M, N = still_loads(P, plant_kind, rotor_kind, u, trig, vby, vbz, p, q, r)
+        vby, vbz = _body_vyz(Rt, x[3], x[4], x[5])
+        w = still_loads(P, plant_kind, rotor_kind, u, trig, vby, vbz, p, q, r)
     else:
         vx, vy, vz = x[3] - wx, x[4] - wy, x[5] - wz  # air-relative velocity, NED
-        vbx = R00 * vx + R10 * vy + R20 * vz  # in body axes, R^T (v - w)
-        vby = R01 * vx + R11 * vy + R21 * vz
-        vbz = R02 * vx + R12 * vy + R22 * vz
-        X, Y, Z, L, M, N = wind_loads(
-            air_code(air), P, plant_kind, rotor_kind, u, trig, vbx, vby, vbz, p, q, r
-        )
-    # Eq. (1), (4): p'' = g e_z + R F / m + inertial disturbance / m
-    fx, fy, fz = X + d[3], Y + d[4], Z + d[5]
-    a0 = (R00 * fx + R01 * fy + R02 * fz + d[0]) / m
-    a1 = (R10 * fx + R11 * fy + R12 * fz + d[1]) / m
-    a2 = (R20 * fx + R21 * fy + R22 * fz + d[2]) / m + P[P_G]
-    # Eq. (1): w' = I^-1 (M - w x I w), diagonal inertia
-    a3 = (L + d[6] - (Izz - Iyy) * q * r) / Ixx
-    a4 = (M + d[7] - (Ixx - Izz) * r * p) / Iyy
-    a5 = (N + d[8] - (Iyy - Ixx) * p * q) / Izz
-    # Eq. (1): R' = R w^, as q' = q (x) [0, w] / 2
-    qd = (
-        0.5 * (-q1 * p - q2 * q - q3 * r),
-        0.5 * (q0 * p + q2 * r - q3 * q),
-        0.5 * (q0 * q + q3 * p - q1 * r),
-        0.5 * (q0 * r + q1 * q - q2 * p),
-    )
-    Rt = (R00, R01, R02, R10, R11, R12, R20, R21, R22)
-    return Rt, (a0, a1, a2, a3, a4, a5), qd
+        vbx = Rt[0] * vx + Rt[3] * vy + Rt[6] * vz  # in body axes, R^T (v - w)
+        vby, vbz = _body_vyz(Rt, vx, vy, vz)
+        w = wind_loads(air_code(air), P, plant_kind, rotor_kind, u, trig, vbx, vby, vbz, p, q, r)
+    a, qd = _dynamics(P, Rt, w, d, x)
+    return Rt, a, qd
+
+
+@jit_inline
+def plant_core_lanes(
+    P: Any, x: Any, u: F4, trig: F4, d: F9
+) -> tuple[F9, tuple[float, float, float, float, float, float], F4]:
+    """:func:`plant_core` of the truth plant in still air with the bemt rotor as loops across
+    runs take it (:func:`~heliafc.model.loads.still_loads_lanes`: NaN where the rotor's
+    moments need their series)."""
+    Rt = _rotation(x[6], x[7], x[8], x[9])
+    vby, vbz = _body_vyz(Rt, x[3], x[4], x[5])
+    w = still_loads_lanes(P, u, trig, vby, vbz, x[10], x[11], x[12])
+    a, qd = _dynamics(P, Rt, w, d, x)
+    return Rt, a, qd
 
 
 @jit_inline

@@ -39,7 +39,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "BEMT",
-    "BEMT_LANES",
     "PRINTED",
     "bemt_lanes",
     "printed_linear_terms",
@@ -50,9 +49,6 @@ __all__ = [
 
 BEMT: int = 0
 PRINTED: int = 1
-#: ``BEMT`` for loops vectorized across runs: NaN where the closed form needs its series
-#: (:func:`_deviation_lanes`); those lanes are recomputed with ``BEMT``. Not a user's model.
-BEMT_LANES: int = 3
 
 _PI = math.pi
 # Series are used for |x| = |m2 theta R1 / m5| <= _X_SERIES; 0.25**27 < 1e-16.
@@ -227,7 +223,9 @@ def bemt_lanes(
     R0: float,
     cd: float,
 ) -> tuple[float, float]:
-    """:func:`rotor_thrust_torque` of ``BEMT_LANES``, inlined into loops across runs."""
+    """:func:`rotor_thrust_torque` of ``BEMT`` for loops vectorized across runs: the closed
+    form only, NaN where it needs its series (:func:`_deviation_lanes`; the caller
+    recomputes those with :func:`rotor_thrust_torque`)."""
     sgn = 1.0 if theta >= 0.0 else -1.0
     T, Q = _bemt_nonneg(sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, True)
     return sgn * T, Q
@@ -321,12 +319,10 @@ def rotor_thrust_torque(
     ----------
     He and Han (2010), Eq. (7)-(10); derivation and repairs in docs/rotor.md.
     """
-    if kind == BEMT or kind == BEMT_LANES:
-        # the symmetry as a factor +-1 (exact), so that loops across runs need no branch
+    if kind == BEMT:
+        # the symmetry as an exact factor +-1, as in bemt_lanes (which has no branch)
         sgn = 1.0 if theta >= 0.0 else -1.0
-        T, Q = _bemt_nonneg(
-            sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, kind == BEMT_LANES
-        )
+        T, Q = _bemt_nonneg(sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, False)
         return sgn * T, Q
     if kind == PRINTED:
         T = _printed_thrust(theta, vc, rho, Omega, a, b, c, R1, R0)  # Eq. (7)
@@ -335,7 +331,7 @@ def rotor_thrust_torque(
         else:
             Q = _bemt_nonneg(-theta, -vc, rho, Omega, a, b, c, R1, R0, cd, False)[1]
         return T, Q
-    raise ValueError("unknown rotor model kind (BEMT = 0, PRINTED = 1, BEMT_LANES = 3)")
+    raise ValueError("unknown rotor model kind (BEMT = 0, PRINTED = 1)")
 
 
 def thrust_torque(kind: int, theta: float, vc: float, rotor: Rotor) -> tuple[float, float]:

@@ -1,20 +1,114 @@
 """``simulate_batch``: many runs in one call, each result equal to :func:`simulate`'s.
 
-The runs of a campaign differ only in their seed and in the parameters of the
-plant; this is the entry point campaigns, ``compare`` and the studies use for
-them.
+The runs of a campaign differ only in their seed and in the parameters of the plant; this
+is the entry point campaigns, ``compare`` and the studies use for them. Runs that share a
+configuration go through the batched kernel (:mod:`heliafc.sim.batch_kernel`), up to
+:data:`~heliafc.sim.batch_lanes.LANES` at a time with the plant vectorized across them; the
+others (continuous mode, wind, servos / flapping / IMU, the printed rotor, a run with no
+partner) through the per-run kernel. Either way ``result[i]`` is bit for bit what
+:func:`simulate` returns (docs/architecture.md, "The batched kernel").
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
+from typing import Any
 
+import numpy as np
+
+from heliafc.control.controllers import ControllerData
+from heliafc.control.controllers.codes import carrier
+from heliafc.model.air import StillAir
+from heliafc.model.loads import DESIGN, ROTOR_BEMT, ROTOR_LINEAR
 from heliafc.params import Helicopter
+from heliafc.sim import kernel_layout as L
+from heliafc.sim.batch_kernel import run_batch_kernel
+from heliafc.sim.batch_lanes import LANES, N_ROWS, lanes_full_bemt
 from heliafc.sim.config import SimConfig
-from heliafc.sim.result import Result
-from heliafc.sim.simulate import simulate
+from heliafc.sim.result import Result, make_result
+from heliafc.sim.run_inputs import RunInputs
+from heliafc.sim.simulate import prepare, run_prepared
 
-__all__ = ["simulate_batch"]
+__all__ = ["LANES", "batchable", "simulate_batch", "vectorization_report"]
+
+Prepared = tuple[int, RunInputs, ControllerData]
+
+
+def batchable(run: RunInputs) -> bool:
+    """Whether the batched kernel takes a run: sampled mode, still air, no servos,
+    first-order flapping or IMU, the bemt or linear rotor or the design plant."""
+    plant, rotor = int(run.opts[L.O_PLANT]), int(run.opts[L.O_ROTOR])
+    return (
+        not run.continuous
+        and not run.devices
+        and isinstance(run.air, StillAir)
+        and (plant == DESIGN or rotor in (ROTOR_BEMT, ROTOR_LINEAR))
+    )
+
+
+def _key(run: RunInputs, data: ControllerData) -> tuple[Any, ...]:
+    """What the runs of one batch share (everything but the plant's parameters, the initial
+    state and inputs, the controller's state and the noise)."""
+
+    def b(a: np.ndarray) -> tuple[tuple[int, ...], bytes]:
+        return a.shape, np.ascontiguousarray(a).tobytes()
+
+    return (
+        run.config.dt,
+        b(run.opts),
+        b(run.Pc),
+        b(run.ref0),
+        b(run.ref_sines),
+        b(run.dist),
+        b(data.params),
+        data.state.shape,
+        run.noise.shape,
+        run.out.shape,
+    )
+
+
+def _run_group(group: list[Prepared], results: list[Result | None]) -> None:
+    """The runs of ``group`` (one key, at most LANES) through the batched kernel."""
+    if len(group) == 1:
+        i, run, data = group[0]
+        results[i] = run_prepared(run.config, run, data)
+        return
+    first, firstd = group[0][1], group[0][2]
+    n = len(group)
+    out = np.zeros((n, *first.out.shape))
+    metrics = np.zeros((n, L.N_METRICS))
+    result = np.zeros((n, 3))
+    xc = np.stack([d.state for _, _, d in group])
+    kernel: Any = run_batch_kernel
+    kernel(
+        np.stack([r.P for _, r, _ in group]),
+        first.Pc,
+        first.opts,
+        first.config.dt,
+        np.stack([r.x0 for _, r, _ in group]),
+        np.stack([d.initial_inputs for _, _, d in group]),
+        first.ref0,
+        first.ref_sines,
+        first.dist,
+        first.air,
+        np.stack([r.noise for _, r, _ in group]),
+        carrier(int(first.opts[L.O_CTRL]), firstd.params),
+        xc,
+        out,
+        metrics,
+        result,
+    )
+    for b, (i, run, _) in enumerate(group):
+        n_rec = int(result[b, 2])
+        results[i] = make_result(
+            run.config,
+            int(result[b, 0]),
+            float(result[b, 1]),
+            out[b, :n_rec],
+            metrics[b],
+            run.recorded_wind(n_rec),
+        )
 
 
 def simulate_batch(
@@ -39,9 +133,62 @@ def simulate_batch(
     list of Result
         In the order of the runs; a run that diverges has its status, as with
         :func:`simulate`.
+
+    Notes
+    -----
+    Runs are prepared (noise drawn, controller built) as they are met and handed to the
+    kernel :data:`LANES` at a time, so memory stays that of a few runs. Invalid input raises
+    as :func:`simulate` does, before any run of its group is simulated.
     """
     if len(helicopters) != len(configs):
         raise ValueError(
             f"simulate_batch: {len(helicopters)} helicopters for {len(configs)} configs"
         )
-    return [simulate(h, c, design) for h, c in zip(helicopters, configs, strict=True)]
+    results: list[Result | None] = [None] * len(configs)
+    pending: dict[tuple[Any, ...], list[Prepared]] = {}
+    for i, (h, c) in enumerate(zip(helicopters, configs, strict=True)):
+        run, data = prepare(h, c, design)
+        if not batchable(run):
+            results[i] = run_prepared(c, run, data)
+            continue
+        key = _key(run, data)
+        group = pending.setdefault(key, [])
+        group.append((i, run, data))
+        if len(group) == LANES:
+            _run_group(pending.pop(key), results)
+    for group in pending.values():
+        _run_group(group, results)
+    return [r for r in results if r is not None]
+
+
+_PACKED = re.compile(r"\bv(?:add|sub|mul|div|sqrt|min|max|fn?m(?:add|sub)\d+)pd\b")
+_SCALAR = re.compile(r"\bv(?:add|sub|mul|div|sqrt|min|max|fn?m(?:add|sub)\d+)sd\b")
+
+
+def vectorization_report() -> dict[str, Any]:
+    """Whether the batched kernel's right-hand side across the runs vectorized: the
+    double-precision arithmetic instructions of its assembly, packed (``v...pd``) against
+    scalar (``v...sd``), for the truth plant with the bemt rotor.
+
+    Returns
+    -------
+    dict
+        ``function``, ``packed``, ``scalar`` (instruction counts), ``lanes`` (runs per
+        batch) and ``vectorized`` (packed instructions outnumber the scalar ones).
+    """
+    from numba import njit
+
+    from heliafc.model.air import STILL
+
+    # an uncached compilation of the same function, whose assembly numba keeps
+    fresh: Any = njit(error_model="numpy")(lanes_full_bemt.py_func)
+    fresh(np.zeros(N_ROWS * LANES), STILL, (0.0,) * 9)
+    asm = "\n".join(fresh.inspect_asm().values())
+    packed, scalar = len(_PACKED.findall(asm)), len(_SCALAR.findall(asm))
+    return {
+        "function": "heliafc.sim.batch_lanes.lanes_full_bemt",
+        "packed": packed,
+        "scalar": scalar,
+        "lanes": LANES,
+        "vectorized": packed > scalar,
+    }

@@ -15,7 +15,15 @@ from heliafc.sim.python_controller import simulate_python
 from heliafc.sim.result import Result, make_result
 from heliafc.sim.run_inputs import MAX_RECORDED_ROWS, MAX_STEPS, RunInputs, steps
 
-__all__ = ["MAX_RECORDED_ROWS", "MAX_STEPS", "RunInputs", "prepare", "simulate", "steps"]
+__all__ = [
+    "MAX_RECORDED_ROWS",
+    "MAX_STEPS",
+    "RunInputs",
+    "prepare",
+    "run_prepared",
+    "simulate",
+    "steps",
+]
 
 
 def prepare(
@@ -62,6 +70,11 @@ def simulate(
     if controller is not None:
         return simulate_python(helicopter, config, design, controller)
     run, data = prepare(helicopter, config, design)
+    return run_prepared(config, run, data)
+
+
+def run_prepared(config: SimConfig, run: RunInputs, data: ControllerData) -> Result:
+    """Run the kernel on the prepared inputs of :func:`prepare` (the per-run path)."""
     args = (
         run.P,
         run.Pc,

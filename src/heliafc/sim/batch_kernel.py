@@ -1,0 +1,272 @@
+"""The batched kernel: up to :data:`~heliafc.sim.batch_lanes.LANES` runs of one configuration
+in lockstep, the plant vectorized across them.
+
+The runs of a batch share the configuration (steps, rates, plant and rotor model, reference,
+disturbances, controller and its parameters) and differ in the plant's parameters, the
+initial state, the controller's state and the measurement noise: a campaign's runs, each
+with its parameter draw and seed. Per step:
+
+- the plant's right-hand side runs across the runs in vector registers
+  (:mod:`heliafc.sim.batch_lanes`): the measurement at each sample and the four RK4 stages;
+  a run whose bemt moments need their series is recomputed with the scalar rotor;
+- the RK4 combinations and the quaternion normalization run as flat loops over the buffer;
+- the flapping sines and cosines, the controller (:func:`controller_update`), the metrics,
+  the recording and the envelope checks run one run at a time, with the per-run kernel's
+  functions.
+
+The operations on each run are those of :func:`heliafc.sim.kernel.run_kernel`'s sampled
+loop in the same order, so its results equal the per-run kernel's bit for bit (tested for
+every controller). A run that ends (diverges, singular) drops out; the others go on.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from heliafc._jit import jit, jit_inline
+from heliafc.control.controllers.dispatch import controller_update
+from heliafc.control.controllers.interface import WORK_SIZE
+from heliafc.model.layout import N_PARAM, N_STATE, X_QUAT
+from heliafc.model.loads import DESIGN, ROTOR_LINEAR, flap_trig
+from heliafc.model.plant import disturbance_tuple
+from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
+from heliafc.sim.advance import (
+    check_angles,
+    finish_metrics,
+    init_metrics,
+    record_at,
+    saturate_inputs,
+)
+from heliafc.sim.batch_lanes import (
+    B_K,
+    B_OUT,
+    B_P,
+    B_R,
+    B_TRIG,
+    B_U,
+    B_X,
+    B_XS,
+    LANES,
+    N_ROWS,
+    lanes_design,
+    lanes_full_bemt,
+    lanes_full_linear,
+    redo_series_lanes,
+)
+from heliafc.sim.kernel_layout import (
+    O_PLANT,
+    O_RECORD,
+    O_ROTOR,
+    O_SATURATE,
+    O_SPS,
+    O_STEPS,
+    ST_OK,
+    ST_SINGULAR,
+)
+from heliafc.sim.reference import reference_at
+
+__all__ = ["run_batch_kernel"]
+
+# Result columns: exit code, time of the end, rows recorded.
+R_STATUS, R_T_END, R_N_REC = 0, 1, 2
+
+
+@jit_inline
+def _set_inputs(S: np.ndarray, U: np.ndarray, n: int) -> None:
+    """The inputs of each run and their flapping sines / cosines into the buffer."""
+    for b in range(n):
+        for i in range(4):
+            S[(B_U + i) * LANES + b] = U[b, i]
+        sa, ca, sb, cb = flap_trig(U[b, 0], U[b, 1])
+        S[B_TRIG * LANES + b] = sa
+        S[(B_TRIG + 1) * LANES + b] = ca
+        S[(B_TRIG + 2) * LANES + b] = sb
+        S[(B_TRIG + 3) * LANES + b] = cb
+
+
+@jit_inline
+def _rhs(
+    S: np.ndarray,
+    PL: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    air: Any,
+    d: Any,
+    active: np.ndarray,
+    n: int,
+) -> None:
+    """The right-hand side of every run at the stage state (vectorized), then the scalar
+    bemt rotor for the active runs the vector one left NaN."""
+    if plant_kind == DESIGN:
+        lanes_design(S, air, d)
+    elif rotor_kind == ROTOR_LINEAR:
+        lanes_full_linear(S, air, d)
+    else:
+        lanes_full_bemt(S, air, d)
+        redo_series_lanes(S, PL, air, d, active, n)
+
+
+@jit_inline
+def _store_stage(S: np.ndarray, j: int) -> None:
+    """Stage derivative j (the layout of the state) from the stage state and the outputs."""
+    k = (B_K + j * N_STATE) * LANES
+    for b in range(LANES):
+        for i in range(3):
+            S[k + i * LANES + b] = S[(B_XS + 3 + i) * LANES + b]
+            S[k + (3 + i) * LANES + b] = S[(B_OUT + i) * LANES + b]
+            S[k + (10 + i) * LANES + b] = S[(B_OUT + 3 + i) * LANES + b]
+        for i in range(4):
+            S[k + (6 + i) * LANES + b] = S[(B_OUT + 6 + i) * LANES + b]
+
+
+@jit_inline
+def _gather(S: np.ndarray, b: int, x: np.ndarray) -> None:
+    """The state of run ``b`` into ``x``."""
+    for i in range(N_STATE):
+        x[i] = S[(B_X + i) * LANES + b]
+
+
+@jit
+def run_batch_kernel(
+    PL: np.ndarray,
+    Pc: np.ndarray,
+    opts: np.ndarray,
+    dt: float,
+    X0: np.ndarray,
+    U0: np.ndarray,
+    ref0: np.ndarray,
+    ref_sines: np.ndarray,
+    dist: np.ndarray,
+    air: Any,
+    noise: np.ndarray,
+    ctrl: tuple[np.ndarray],
+    XC: np.ndarray,
+    out: np.ndarray,
+    metrics: np.ndarray,
+    result: np.ndarray,
+) -> None:
+    """Simulate ``n = PL.shape[0] <= LANES`` runs (sampled mode, still air) in lockstep.
+
+    Per run ``b``: the truth parameters ``PL[b]``, initial state ``X0[b]``, inputs
+    ``U0[b]``, controller state ``XC[b]`` (advanced in place), noise table ``noise[b]``,
+    recording ``out[b]``, metrics ``metrics[b]``; ``result[b]`` = (exit code, time of the
+    end, rows recorded). Shared: the design model ``Pc``, ``opts``, ``dt``, the reference,
+    the disturbances ``dist``, the air carrier ``air`` (``StillAir``) and the controller
+    carrier ``ctrl``. Each run's outputs equal :func:`heliafc.sim.kernel.run_kernel`'s.
+    """
+    n = PL.shape[0]
+    saturate = opts[O_SATURATE] != 0
+    n_steps, sps = opts[O_STEPS], opts[O_SPS]
+    plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
+    h = sps * dt
+    S = np.zeros(N_ROWS * LANES)
+    for b in range(LANES):
+        src = b if b < n else 0  # spare lanes fly a copy of the first run, unread
+        for i in range(N_PARAM):
+            S[(B_P + i) * LANES + b] = PL[src, i]
+        for i in range(N_STATE):
+            S[(B_X + i) * LANES + b] = X0[src, i]
+    active = np.zeros(LANES, dtype=np.bool_)
+    U = U0.copy()
+    x = np.zeros((n, N_STATE))
+    R = np.zeros((n, 3, 3))
+    angles = np.zeros((n, 3))
+    acc_meas = np.zeros((n, 6))
+    work = np.zeros((n, WORK_SIZE))
+    B = np.zeros((n, 4, 4))
+    work45 = np.zeros((n, 4, 5))
+    u_cmd = np.zeros(4)
+    ref = np.zeros(18)
+    wp = np.zeros(9)
+    n_rec = np.zeros(n, dtype=np.int64)
+    for b in range(n):
+        active[b] = True
+        init_metrics(metrics[b])
+        _gather(S, b, x[b])
+        quat_to_rot(x[b, X_QUAT : X_QUAT + 4], R[b])
+        angles[b, 0], angles[b, 1], angles[b, 2] = euler_from_rot(R[b])
+        result[b, R_STATUS] = ST_OK
+    n_left = n
+    for k in range(n_steps + 1):
+        t = k * dt
+        reference_at(ref0, ref_sines, t, ref)
+        if k % sps == 0 and k < n_steps:
+            _set_inputs(S, U, n)
+            for i in range(N_STATE * LANES):
+                S[B_XS * LANES + i] = S[B_X * LANES + i]
+            _rhs(S, PL, plant_kind, rotor_kind, air, disturbance_tuple(dist, t, wp), active, n)
+            for b in range(n):
+                if not active[b]:
+                    continue
+                nz = noise[b, (k // sps) % noise.shape[1]]
+                for i in range(6):
+                    acc_meas[b, i] = S[(B_OUT + i) * LANES + b] + nz[i]
+                for i in range(9):
+                    R[b, i // 3, i % 3] = S[(B_R + i) * LANES + b]
+                phi, theta, psi = angles[b, 0], angles[b, 1], angles[b, 2]
+                ok = controller_update(
+                    ctrl, t, h, x[b], R[b], phi, theta, psi, acc_meas[b], ref, Pc, XC[b],
+                    U[b], u_cmd, work[b], B[b], work45[b],
+                )  # fmt: skip
+                if not ok:
+                    active[b] = False
+                    n_left -= 1
+                    result[b, R_STATUS] = ST_SINGULAR
+                    result[b, R_T_END] = t
+                    continue
+                saturate_inputs(PL[b], saturate, u_cmd, U[b])
+        for b in range(n):
+            if active[b]:
+                n_rec[b] = record_at(
+                    k, t, x[b], U[b], acc_meas[b], ref, angles[b, 0], angles[b, 1],
+                    angles[b, 2], record_every, out[b], metrics[b], n_rec[b],
+                )  # fmt: skip
+        if k == n_steps or n_left == 0:
+            break
+        # one RK4 step of every run with its inputs held (heliafc.sim.advance.rk4_held)
+        _set_inputs(S, U, n)
+        for j in range(4):
+            if j == 0:
+                ts, c = t, 0.0
+                for i in range(N_STATE * LANES):
+                    S[B_XS * LANES + i] = S[B_X * LANES + i]
+            else:
+                c = 1.0 if j == 3 else 0.5
+                kp = (B_K + (j - 1) * N_STATE) * LANES
+                for i in range(N_STATE * LANES):
+                    S[B_XS * LANES + i] = S[B_X * LANES + i] + c * dt * S[kp + i]
+                ts = t + c * dt
+            _rhs(S, PL, plant_kind, rotor_kind, air, disturbance_tuple(dist, ts, wp), active, n)
+            _store_stage(S, j)
+        k0, k1 = B_K * LANES, (B_K + N_STATE) * LANES
+        k2, k3 = (B_K + 2 * N_STATE) * LANES, (B_K + 3 * N_STATE) * LANES
+        for i in range(N_STATE * LANES):
+            S[B_X * LANES + i] += (
+                dt / 6.0 * (S[k0 + i] + 2.0 * S[k1 + i] + 2.0 * S[k2 + i] + S[k3 + i])
+            )
+        for b in range(LANES):  # heliafc.sim.advance.normalize_quat
+            q = (B_X + X_QUAT) * LANES + b
+            nq = math.sqrt(
+                S[q] ** 2 + S[q + LANES] ** 2 + S[q + 2 * LANES] ** 2 + S[q + 3 * LANES] ** 2
+            )
+            if nq > 0.0:
+                for i in range(4):
+                    S[q + i * LANES] /= nq
+        for b in range(n):
+            if not active[b]:
+                continue
+            _gather(S, b, x[b])
+            status, angles[b, 0], angles[b, 1], angles[b, 2] = check_angles(x[b], R[b])
+            if status != ST_OK:
+                active[b] = False
+                n_left -= 1
+                result[b, R_STATUS] = status
+                result[b, R_T_END] = (k + 1) * dt
+    for b in range(n):
+        if active[b]:
+            result[b, R_T_END] = n_steps * dt
+        result[b, R_N_REC] = n_rec[b]
+        finish_metrics(metrics[b])

@@ -1,0 +1,171 @@
+"""The batched kernel: every run of a batch equals the per-run kernel's bit for bit, for
+every controller and every model option it takes; the rest falls back; its right-hand side
+vectorizes and marks exactly the runs whose rotor needs the series."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heliafc.model.air import STILL
+from heliafc.model.disturbance import DisturbanceSpec
+from heliafc.model.layout import N_PARAM, pack_params
+from heliafc.model.loads import FULL, ROTOR_BEMT
+from heliafc.model.plant import plant_core
+from heliafc.model.wind import WindSpec
+from heliafc.params import load_helicopter
+from heliafc.sim import SimConfig, simulate
+from heliafc.sim.actuators import ActuatorSpec
+from heliafc.sim.batch import LANES, simulate_batch, vectorization_report
+from heliafc.sim.batch_lanes import B_OUT, B_P, B_TRIG, B_U, B_XS, N_ROWS, lanes_full_bemt
+from heliafc.sim.reference import ReferenceSine
+from heliafc.sim.trajectory import Waypoint
+
+H = load_helicopter("paper")
+CONTROLLERS = ("trim", "hinf", "afc_hinf", "hinf_i", "indi", "adrc", "pid", "lqr")
+DISTURBANCES = (
+    DisturbanceSpec("force_step", 1.0, (2.0, -1.0, 1.0)),
+    DisturbanceSpec("moment_sine", 0.5, (0.2, 0.1, 0.3), omega=2.0),
+)
+
+
+def _same(a, b) -> bool:
+    return (
+        a.exit == b.exit
+        and a.t_end == b.t_end
+        and a.metrics == b.metrics
+        and np.array_equal(a.state, b.state)
+        and np.array_equal(a.inputs, b.inputs)
+        and np.array_equal(a.accel_measured, b.accel_measured)
+        and np.array_equal(a.reference, b.reference)
+    )
+
+
+def _draws(n: int) -> list:
+    """Plants 0 .. n-1: mass and inertia off by up to +-15 % (one diverges, for some
+    controllers)."""
+    return [
+        H.replace(m=H.body.m * (0.85 + 0.3 * i / max(n - 1, 1)), Ixx=H.body.Ixx * (1 + 0.05 * i))
+        for i in range(n)
+    ]
+
+
+def _check(base: SimConfig, n: int = LANES + 3) -> list:
+    helis = _draws(n)
+    configs = [replace(base, seed=i) for i in range(n)]
+    batch = simulate_batch(helis, configs, design=H)
+    for h, c, r in zip(helis, configs, batch, strict=True):
+        assert _same(r, simulate(h, c, design=H)), (c.controller, c.seed)
+    return batch
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_batch_equals_per_run_for_every_controller(controller: str) -> None:
+    base = SimConfig(controller=controller, duration=3.0, record_every=9, disturbances=DISTURBANCES)
+    _check(base)
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        dict(rotor="linear"),
+        dict(plant="design"),
+        dict(saturate=True, initial_position=(4.0, -3.0, 2.0)),
+        dict(control_rate=100.0, accel_noise_rate=50.0),
+        dict(reference_sines=(ReferenceSine("x", 0.5, 1.0, 0.3), ReferenceSine("yaw", 0.4, 0.5))),
+        dict(waypoints=(Waypoint(0.0, (0.0, 0.0, 0.0)), Waypoint(3.0, (1.0, 0.5, -0.5)))),
+        dict(accel_noise_variance=0.0, record_every=0),
+    ],
+    ids=["linear", "design", "saturate", "rate100", "sines", "waypoints", "quiet"],
+)
+def test_batch_equals_per_run_for_every_option(changes: dict) -> None:
+    for controller in ("hinf", "afc_hinf"):
+        _check(replace(SimConfig(controller=controller, duration=3.0, record_every=5), **changes))
+
+
+def test_batch_runs_that_end_early_drop_out_alone() -> None:
+    """A plant with 2 % of the design's roll and pitch inertia leaves the envelope at once;
+    its batch-mates fly on, and each matches its per-run result."""
+    helis = [H, H.replace(Ixx=H.body.Ixx * 0.02, Iyy=H.body.Iyy * 0.02), H]
+    configs = [SimConfig(controller="hinf", duration=4.0, seed=i, plant="design") for i in range(3)]
+    batch = simulate_batch(helis, configs, design=H)
+    assert batch[1].exit.value != 0 and batch[0].exit.value == 0
+    for h, c, r in zip(helis, configs, batch, strict=True):
+        assert _same(r, simulate(h, c, design=H))
+
+
+def test_wiring_runs_the_batch_does_not_take_go_per_run() -> None:
+    """Continuous mode, wind, servos and the printed rotor run through the per-run kernel
+    (the same code on both sides: this checks the routing only)."""
+    for changes in (
+        dict(control_rate=None),
+        dict(wind=WindSpec(mean=(2.0, 0.0, 0.0))),
+        dict(actuators=ActuatorSpec(bandwidth=40.0)),
+        dict(rotor="printed"),
+    ):
+        _check(replace(SimConfig(controller="afc_hinf", duration=1.0), **changes), n=2)
+
+
+def test_batch_refuses_mismatched_lengths() -> None:
+    with pytest.raises(ValueError, match="2 helicopters for 1 configs"):
+        simulate_batch([H, H], [SimConfig()])
+
+
+def _lane_buffer(theta_main: np.ndarray) -> np.ndarray:
+    S = np.zeros((N_ROWS, LANES))
+    S[B_P : B_P + N_PARAM] = pack_params(H)[:, None]
+    S[B_XS + 6] = 1.0
+    S[B_XS + 5] = np.linspace(-0.5, 0.5, LANES)  # climb and sink
+    S[B_XS + 10] = np.linspace(-0.2, 0.2, LANES)
+    u = np.array([0.01, -0.005, 0.0, 0.12])[:, None] * np.ones(LANES)
+    u[2] = theta_main
+    S[B_U : B_U + 4] = u
+    S[B_TRIG : B_TRIG + 4] = [np.sin(u[0]), np.cos(u[0]), np.sin(u[1]), np.cos(u[1])]
+    return S
+
+
+def test_lanes_rhs_equals_the_scalar_core_and_marks_the_series_runs() -> None:
+    """Across the runs the bemt right-hand side gives the scalar core's numbers exactly, and
+    NaN exactly where the scalar rotor takes its series (collective 0 or within ~1e-4 rad)."""
+    theta = np.array([0.1, 0.0, 1e-7, -0.08, 0.15, -1e-6, 0.05, 0.2])
+    S = _lane_buffer(theta)
+    flat = S.ravel().copy()
+    lanes_full_bemt(flat, STILL, (0.0,) * 9)
+    out = flat.reshape(N_ROWS, LANES)[B_OUT : B_OUT + 10]
+    P = pack_params(H)
+    for b in range(LANES):
+        x = tuple(S[B_XS : B_XS + 13, b])
+        u = tuple(S[B_U : B_U + 4, b])
+        trig = tuple(S[B_TRIG : B_TRIG + 4, b])
+        _, a, qd = plant_core(P, FULL, ROTOR_BEMT, STILL, x, u, trig, (0.0,) * 9, 0.0, 0.0, 0.0)
+        expected = np.array([*a, *qd])
+        if abs(theta[b]) < 1e-4:
+            assert np.isnan(out[:6, b]).any(), b
+        else:
+            assert np.array_equal(out[:, b], expected), b
+    assert not math.isnan(out[0, 0])
+
+
+def test_batch_with_a_collective_through_zero_recomputes_the_series_runs() -> None:
+    """Runs whose main collective is held at zero at the start (their bemt moments need the
+    series) give the per-run numbers: the scalar rotor took over their NaN lanes."""
+    base = SimConfig(controller="trim", duration=0.05, record_every=1, plant="full")
+    helis = [H.replace(S_TM2=H.body.m * H.g), H]  # hover thrust at zero collective
+    configs = [replace(base, seed=i) for i in range(2)]
+    batch = simulate_batch(helis, configs, design=helis[0])
+    for h, c, r in zip(helis, configs, batch, strict=True):
+        assert _same(r, simulate(h, c, design=helis[0]))
+    assert abs(batch[0].inputs[0, 2]) < 1e-3
+
+
+def test_vectorization_report_counts_packed_arithmetic() -> None:
+    report = vectorization_report()
+    assert report["lanes"] == LANES
+    assert report["packed"] + report["scalar"] > 100
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists() and " avx2" in cpuinfo.read_text():
+        assert report["vectorized"], report
