@@ -21,7 +21,16 @@ from heliafc.params import load_helicopter
 from heliafc.sim import SimConfig, simulate
 from heliafc.sim.actuators import ActuatorSpec
 from heliafc.sim.batch import LANES, simulate_batch, vectorization_report
-from heliafc.sim.batch_lanes import B_OUT, B_P, B_TRIG, B_U, B_XS, N_ROWS, lanes_full_bemt
+from heliafc.sim.batch_lanes import (
+    B_OUT,
+    B_P,
+    B_TRIG,
+    B_U,
+    B_XS,
+    N_ROWS,
+    lanes_full_bemt,
+    redo_series_lanes,
+)
 from heliafc.sim.reference import ReferenceSine
 from heliafc.sim.trajectory import Waypoint
 
@@ -104,7 +113,7 @@ def test_wiring_runs_the_batch_does_not_take_go_per_run() -> None:
     for changes in (
         dict(control_rate=None),
         dict(wind=WindSpec(mean=(2.0, 0.0, 0.0))),
-        dict(actuators=ActuatorSpec(bandwidth=40.0)),
+        dict(actuators=ActuatorSpec(bandwidth=(40.0,) * 4)),
         dict(rotor="printed"),
     ):
         _check(replace(SimConfig(controller="afc_hinf", duration=1.0), **changes), n=2)
@@ -150,16 +159,26 @@ def test_lanes_rhs_equals_the_scalar_core_and_marks_the_series_runs() -> None:
     assert not math.isnan(out[0, 0])
 
 
-def test_batch_with_a_collective_through_zero_recomputes_the_series_runs() -> None:
-    """Runs whose main collective is held at zero at the start (their bemt moments need the
-    series) give the per-run numbers: the scalar rotor took over their NaN lanes."""
-    base = SimConfig(controller="trim", duration=0.05, record_every=1, plant="full")
-    helis = [H.replace(S_TM2=H.body.m * H.g), H]  # hover thrust at zero collective
-    configs = [replace(base, seed=i) for i in range(2)]
-    batch = simulate_batch(helis, configs, design=helis[0])
-    for h, c, r in zip(helis, configs, batch, strict=True):
-        assert _same(r, simulate(h, c, design=helis[0]))
-    assert abs(batch[0].inputs[0, 2]) < 1e-3
+def test_series_runs_are_recomputed_by_the_scalar_rotor() -> None:
+    """After the vector rotor, :func:`redo_series_lanes` gives every active run the scalar
+    core's numbers, the series runs included; inactive runs and runs past ``n`` are left."""
+    theta = np.array([0.1, 0.0, 1e-7, -0.08, 0.15, -1e-6, 0.05, 0.2])
+    flat = _lane_buffer(theta).ravel().copy()
+    lanes_full_bemt(flat, STILL, (0.0,) * 9)
+    PL = np.repeat(pack_params(H)[None, :], LANES, axis=0)
+    active = np.ones(LANES, dtype=bool)
+    active[5] = False
+    redo_series_lanes(flat, PL, STILL, (0.0,) * 9, active, LANES - 1)
+    S = flat.reshape(N_ROWS, LANES)
+    for b in range(LANES):
+        x = tuple(S[B_XS : B_XS + 13, b])
+        u = tuple(S[B_U : B_U + 4, b])
+        trig = tuple(S[B_TRIG : B_TRIG + 4, b])
+        _, a, qd = plant_core(PL[b], FULL, ROTOR_BEMT, STILL, x, u, trig, (0.0,) * 9, 0.0, 0.0, 0.0)
+        if b == 5:
+            assert np.isnan(S[B_OUT : B_OUT + 6, b]).any()  # inactive: left as it was
+        else:
+            assert np.array_equal(S[B_OUT : B_OUT + 10, b], [*a, *qd]), b
 
 
 def test_vectorization_report_counts_packed_arithmetic() -> None:
