@@ -304,7 +304,8 @@ def _constructed(quick: bool = False) -> dict[str, Any]:
     return {
         "quick": quick,
         "plan": {"reproduce_args": []},
-        "headline": {"wall_per_100_sim_s": 0.19},
+        "headline": {"wall_per_100_sim_s": 0.07},
+        "heliafc_continuous": {"wall_per_sim_s": 0.0031},
         "sampled": {
             "rows": [
                 row("heliafc", "compiled", 1.0),
@@ -338,7 +339,9 @@ def test_targets_table_from_constructed_results() -> None:
     table = targets_block(_constructed())
     rows = {line.split(" | ")[0].lstrip("| "): line for line in table.splitlines()[2:] if line}
     headline = next(v for k, v in rows.items() if k.startswith("100 s paper"))
-    assert headline.endswith("| 0.19 s | yes |")
+    assert headline.endswith("| 0.07 s | yes |")
+    continuous = next(v for k, v in rows.items() if "controller continuous" in k)
+    assert continuous.endswith("| 0.31 s | no |")
     pc = "at least 100x faster than python-control at equal accuracy: "
     assert rows[pc + "sampled 1 kHz loop (the paper's setting), compiled blocks"].endswith(
         "| 179-198x | yes |"
@@ -360,7 +363,7 @@ def test_targets_table_from_constructed_results() -> None:
     assert "other load" not in targets_block(res)
     res["load_average"] = {"start": 2.0, "end": 2.0}
     assert "This run had other load" in targets_block(res)
-    assert sum(len(t.rows(res)) for t in TARGETS) == 11
+    assert sum(len(t.rows(res)) for t in TARGETS) == 12
     mc = next(v for k, v in rows.items() if "--runs 10000" in k)
     assert mc.endswith("| - | not measured |")  # no campaign stage in these results
     res["campaign"] = {"projected_10000": {"workers": 2, "wall_s": 250.0}}

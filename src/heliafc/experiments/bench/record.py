@@ -85,6 +85,11 @@ def _headline(res: dict[str, Any]) -> Rows:
     return [("", [hd["wall_per_100_sim_s"]] if hd else [])]
 
 
+def _continuous(res: dict[str, Any]) -> Rows:
+    hc = res.get("heliafc_continuous")
+    return [("", [hc["wall_per_sim_s"] * 100.0] if hc else [])]
+
+
 def _reproduce(res: dict[str, Any]) -> Rows:
     r = res.get("reproduce")
     if r is None or res["plan"]["reproduce_args"]:  # not run, or not the whole paper
@@ -129,11 +134,20 @@ def _ratios(way: str) -> Callable[[dict[str, Any]], Rows]:
 
 TARGETS: tuple[Target, ...] = (
     Target(
-        "100 s paper scenario (exp3) at 1 ms, warm, one core, in at most 0.2 s",
-        0.2,
+        "100 s paper scenario (exp3, afc_hinf, bemt) at 1 ms, controller sampled at 1 kHz, "
+        "warm, one core, in at most 0.08 s",
+        0.08,
         True,
         "s",
         _headline,
+    ),
+    Target(
+        "100 s of the same loop with the controller continuous (every RK4 stage, no noise), "
+        "warm, one core, in at most 0.25 s",
+        0.25,
+        True,
+        "s",
+        _continuous,
     ),
     Target(
         "at least 100x faster than python-control at equal accuracy",
