@@ -6,11 +6,47 @@ import math
 
 import numpy as np
 
-from heliafc._jit import jit
+from heliafc._jit import jit, jit_inline
+from heliafc.model.inverse_aero import simplified_loads_s
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
-from heliafc.model.plant import design_loads
 
-__all__ = ["estimate_disturbance"]
+__all__ = ["estimate_disturbance", "estimate_disturbance_s"]
+
+F7 = tuple[float, float, float, float, float, float, float]
+
+
+@jit_inline
+def estimate_disturbance_s(
+    P: np.ndarray,
+    acc: np.ndarray,
+    R: np.ndarray,
+    sph: float,
+    cph: float,
+    cth: float,
+    p: float,
+    q: float,
+    r: float,
+    TM: float,
+    u_applied: np.ndarray,
+) -> F7:
+    """[Delta1 (3), Delta2 (3), Delta3] of :func:`estimate_disturbance` from sin, cos of
+    the roll, cos of the pitch and the body rates (p, q, r); the same arithmetic."""
+    m = P[P_M]
+    Ixx, Iyy, Izz = P[P_IXX], P[P_IYY], P[P_IZZ]
+    TMs, Ls, Ms, Ns = simplified_loads_s(P, u_applied[0], u_applied[1], u_applied[2], u_applied[3])
+    dwx = acc[3] - (Ls - (Izz - Iyy) * q * r) / Ixx  # Eq. (62)
+    dwy = acc[4] - (Ms - (Ixx - Izz) * r * p) / Iyy
+    dwz = acc[5] - (Ns - (Iyy - Ixx) * p * q) / Izz
+    sec = 1.0 / cth
+    return (
+        acc[0] + TMs * R[0, 2] / m,  # Eq. (62), (28)
+        acc[1] + TMs * R[1, 2] / m,
+        acc[2] + TMs * R[2, 2] / m - P[P_G],
+        -TM * (R[0, 0] * dwy - R[0, 1] * dwx) / m,  # Eq. (34), Delta2
+        -TM * (R[1, 0] * dwy - R[1, 1] * dwx) / m,
+        -TM * (R[2, 0] * dwy - R[2, 1] * dwx) / m,
+        sph * sec * dwy + cph * sec * dwz,  # Eq. (34), Delta3
+    )
 
 
 @jit
@@ -39,19 +75,11 @@ def estimate_disturbance(
     - Delta2 = -(T_M / m) R S dw, Eq. (34) with the sign of the derivation (23)
       (docs/model.md, "Sign of Delta2"); S = [[0, 1, 0], [-1, 0, 0], [0, 0, 0]].
     - Delta3 = [0, sin(phi) sec(theta), cos(phi) sec(theta)] dw, Eq. (34).
+
+    ``work`` (4 floats) is not used (kept for the callers that pass a scratch).
     """
-    m = P[P_M]
-    Ixx, Iyy, Izz = P[P_IXX], P[P_IYY], P[P_IZZ]
-    p, q, r = w[0], w[1], w[2]
-    design_loads(P, u_applied, work)
-    TMs = work[0]
-    for i in range(3):
-        delta[i] = acc[i] + TMs * R[i, 2] / m  # Eq. (62), (28)
-    delta[2] -= P[P_G]
-    dwx = acc[3] - (work[1] - (Izz - Iyy) * q * r) / Ixx  # Eq. (62)
-    dwy = acc[4] - (work[2] - (Ixx - Izz) * r * p) / Iyy
-    dwz = acc[5] - (work[3] - (Iyy - Ixx) * p * q) / Izz
-    for i in range(3):
-        delta[3 + i] = -TM * (R[i, 0] * dwy - R[i, 1] * dwx) / m  # Eq. (34), Delta2
-    sec = 1.0 / math.cos(theta)
-    delta[6] = math.sin(phi) * sec * dwy + math.cos(phi) * sec * dwz  # Eq. (34), Delta3
+    d = estimate_disturbance_s(
+        P, acc, R, math.sin(phi), math.cos(phi), math.cos(theta), w[0], w[1], w[2], TM, u_applied
+    )
+    for i in range(7):
+        delta[i] = d[i]

@@ -1,10 +1,14 @@
-"""Simplified inverse aerodynamics, Eq. (31)."""
+"""Simplified aerodynamics of the design model, Eq. (30), and its inverse, Eq. (31).
+
+The scalar forms (``*_s``: scalars in, a tuple out, inlined) serve the compiled
+control laws; :func:`inverse_aero` writes the same values into an array.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from heliafc._jit import jit
+from heliafc._jit import jit, jit_inline
 from heliafc.model.layout import (
     S_L1,
     S_L2,
@@ -23,16 +27,33 @@ from heliafc.model.layout import (
     S_TT2,
 )
 
-__all__ = ["inverse_aero"]
+__all__ = ["inverse_aero", "inverse_aero_s", "simplified_loads_s"]
 
 
-@jit
-def inverse_aero(P: np.ndarray, TM: float, L: float, M: float, N: float, u: np.ndarray) -> None:
+@jit_inline
+def simplified_loads_s(
+    P: np.ndarray, a1s: float, b1s: float, thM: float, thT: float
+) -> tuple[float, float, float, float]:
+    """(T_M^s, L^s, M^s, N^s) of Eq. (30) at the inputs (a1s, b1s, theta_M, theta_T)."""
+    TM = P[S_TM1] * thM + P[S_TM2]  # Eq. (30)
+    TT = P[S_TT1] * thT + P[S_TT2]
+    QM = P[S_QM1] * thM + P[S_QM2]
+    QT = P[S_QT1] * thT + P[S_QT2]
+    L = P[S_L1] * b1s + P[S_L2] * QM
+    M = P[S_M1] * a1s + P[S_M2] * TM + P[S_M3] * QT
+    N = P[S_N1] * QM + P[S_N2] * TT
+    return TM, L, M, N
+
+
+@jit_inline
+def inverse_aero_s(
+    P: np.ndarray, TM: float, L: float, M: float, N: float
+) -> tuple[float, float, float, float]:
     """Inputs (a1s, b1s, theta_M, theta_T) giving (T_M^s, L^s, M^s, N^s), Eq. (31).
 
     Eq. (31) is the inverse of the upper-triangular-after-permutation map of
     Eq. (30); it is solved here by back substitution: theta_M from T_M, then
-    b1s from L, theta_T from N, a1s from M. Writes into ``u``.
+    b1s from L, theta_T from N, a1s from M.
 
     References
     ----------
@@ -45,7 +66,11 @@ def inverse_aero(P: np.ndarray, TM: float, L: float, M: float, N: float, u: np.n
     thT = (TT - P[S_TT2]) / P[S_TT1]  # Eq. (31), row 3
     QT = P[S_QT1] * thT + P[S_QT2]
     a1s = (M - P[S_M2] * TM - P[S_M3] * QT) / P[S_M1]  # Eq. (31), row 2
-    u[0] = a1s
-    u[1] = b1s
-    u[2] = thM
-    u[3] = thT
+    return a1s, b1s, thM, thT
+
+
+@jit
+def inverse_aero(P: np.ndarray, TM: float, L: float, M: float, N: float, u: np.ndarray) -> None:
+    """Inputs (a1s, b1s, theta_M, theta_T) giving (T_M^s, L^s, M^s, N^s), Eq. (31), into
+    ``u`` (:func:`inverse_aero_s`)."""
+    u[0], u[1], u[2], u[3] = inverse_aero_s(P, TM, L, M, N)

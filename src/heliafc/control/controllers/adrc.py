@@ -15,13 +15,13 @@ prediction is corrected for the ``v`` the *applied* inputs gave (``eso_input =
 "applied"``): where the limits of Eq. (75) clipped an input, the moment deficit
 (Eq. 30) mapped by B of Eq. (18), times ``bd``; (2) the measurement correction
 ``z = z^- + L (y - z^-_1)``; (3) ``v = -K z - f^``; (4) Eq. (19), (31) by
-:func:`~heliafc.control.controllers.hinf.fl_hinf_inputs` with zero state gain and
+:func:`~heliafc.control.controllers.hinf.fl_law` with zero state gain and
 ``v~ = v``; (5) the prediction ``z^- = Ad z + bd v`` for the next sample.
 
 State ``xc`` = [T_M, T_M', ESO predictions x, y, z (5 each: e1, e1', e1'', e1''',
 f), yaw (3: e2, e2', f), started (1), u_cmd of the last sample (4), the moment
 columns of B at the last sample (8)]. Parameters ``cp``: the zero gain block read
-by ``fl_hinf_inputs`` (40), K position (4), K yaw (2), then per channel (position,
+by ``fl_law`` (40), K position (4), K yaw (2), then per channel (position,
 yaw) Ad (row-major), bd, L, and the use of the applied input (1).
 
 References
@@ -37,18 +37,18 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
-from heliafc.control.controllers.hinf import C_K2, fl_hinf_inputs
+from heliafc._jit import jit_inline
+from heliafc.control.controllers.hinf import C_K2, fl_law, put_inputs, thrust_update, trig
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
-from heliafc.control.feedback_linearization import error_states, wrap_angle
-from heliafc.model.plant import design_loads
+from heliafc.control.feedback_linearization import error_states_s, wrap_angle
+from heliafc.model.inverse_aero import simplified_loads_s
 
 if TYPE_CHECKING:
     from heliafc.control.controllers.adrc_design import AdrcTuning
 
 __all__ = ["adrc_build", "adrc_parameters", "adrc_update", "main"]
 
-# Offsets in ``cp`` (C_K2 + 2: after the zero gain block of fl_hinf_inputs).
+# Offsets in ``cp`` (C_K2 + 2: after the zero gain block of fl_law).
 C_KP = C_K2 + 2
 C_KY = C_KP + 4
 C_ADP = C_KY + 2
@@ -62,43 +62,62 @@ N_CP = C_APPLIED + 1
 # Offsets in ``xc``.
 X_ZP, X_ZY, X_STARTED, X_UPREV, X_BM = 2, 17, 20, 21, 25
 N_XC = X_BM + 8
-# Scratch ``work`` offsets: v (4), error states (12 + 2), ESO prediction (5), loads
-# (4 + 4), law work (26).
-_W_V, _W_EX, _W_EY, _W_Z, _W_LA, _W_LC, _W_LAW = 0, 4, 16, 18, 23, 27, 32
+# Scratch ``work`` offset of the ESO prediction (5).
+_W_Z = 0
 
 
-@jit
-def _predict(
-    cp: np.ndarray, o_ad: int, o_bd: int, m: int, z: np.ndarray, v: float, tmp: np.ndarray
-) -> None:
-    """z <- Ad z + bd v with Ad (m x m) at ``o_ad`` and bd (m) at ``o_bd`` in ``cp``."""
+@jit_inline
+def _predict(cp: np.ndarray, o_ad: int, o_bd: int, m: int, xc: np.ndarray, oz: int, v: float,
+             work: np.ndarray) -> None:  # fmt: skip
+    """z <- Ad z + bd v, z = xc[oz : oz + m], with Ad (m x m) at ``o_ad`` and bd (m) at
+    ``o_bd`` in ``cp`` (``work`` holds the new z meanwhile)."""
     for i in range(m):
         s = cp[o_bd + i] * v
         for j in range(m):
-            s += cp[o_ad + m * i + j] * z[j]
-        tmp[i] = s
+            s += cp[o_ad + m * i + j] * xc[oz + j]
+        work[_W_Z + i] = s
     for i in range(m):
-        z[i] = tmp[i]
+        xc[oz + i] = work[_W_Z + i]
 
 
-@jit
+@jit_inline
 def _applied_correction(
-    Pc: np.ndarray, cp: np.ndarray, xc: np.ndarray, u_applied: np.ndarray, work: np.ndarray
+    Pc: np.ndarray, cp: np.ndarray, xc: np.ndarray, u_applied: np.ndarray
 ) -> None:
     """Correct the last prediction for the v the applied inputs gave (Eq. 30, B of Eq. 18)."""
-    la = work[_W_LA : _W_LA + 4]
-    lc = work[_W_LC : _W_LC + 4]
-    design_loads(Pc, u_applied, la)
-    design_loads(Pc, xc[X_UPREV : X_UPREV + 4], lc)
+    la = simplified_loads_s(Pc, u_applied[0], u_applied[1], u_applied[2], u_applied[3])
+    lc = simplified_loads_s(Pc, xc[X_UPREV], xc[X_UPREV + 1], xc[X_UPREV + 2], xc[X_UPREV + 3])
     dL, dM, dN = la[1] - lc[1], la[2] - lc[2], la[3] - lc[3]
-    bm = xc[X_BM : X_BM + 8]
     for i in range(3):
-        dv = bm[i] * dL + bm[3 + i] * dM  # B[i, 1] L + B[i, 2] M (B[i, 3] = 0)
+        dv = xc[X_BM + i] * dL + xc[X_BM + 3 + i] * dM  # B[i, 1] L + B[i, 2] M (B[i, 3] = 0)
         for j in range(5):
             xc[X_ZP + 5 * i + j] += cp[C_BDP + j] * dv
-    dv = bm[6] * dM + bm[7] * dN  # B[3, 2] M + B[3, 3] N
+    dv = xc[X_BM + 6] * dM + xc[X_BM + 7] * dN  # B[3, 2] M + B[3, 3] N
     for j in range(3):
         xc[X_ZY + j] += cp[C_BDY + j] * dv
+
+
+@jit_inline
+def _start_chain(xc: np.ndarray, o: int, e: float, ed: float, edd: float, eddd: float) -> None:
+    """ESO of one position axis at the measured chain state, f^ = 0."""
+    xc[o] = e
+    xc[o + 1] = ed
+    xc[o + 2] = edd
+    xc[o + 3] = eddd
+    xc[o + 4] = 0.0
+
+
+@jit_inline
+def _position_channel(cp: np.ndarray, xc: np.ndarray, o: int, e: float) -> float:
+    """Correct the ESO of one position axis (state at ``o`` in ``xc``) by the measured
+    error ``e``; returns its v = -K z - f^."""
+    innovation = e - xc[o]  # measured e1 minus its prediction
+    for j in range(5):
+        xc[o + j] += cp[C_LP + j] * innovation
+    s = xc[o + 4]
+    for j in range(4):
+        s += cp[C_KP + j] * xc[o + j]
+    return -s
 
 
 @jit_inline
@@ -120,71 +139,43 @@ def adrc_update(
     work45: np.ndarray,
 ) -> bool:
     """One sample of ``adrc``; False when Eq. (19) is singular."""
+    sph, cph, cth, tth = trig(phi, theta)
     if xc[X_STARTED] == 0.0:  # the ESO starts at the measured chain state, f^ = 0
-        ex = work[_W_EX : _W_EX + 12]
-        ey = work[_W_EY : _W_EY + 2]
-        error_states(Pc, x, R, phi, theta, psi, xc[0], xc[1], ref, ex, ey)
-        for i in range(3):
-            for j in range(4):
-                xc[X_ZP + 5 * i + j] = ex[3 * j + i]
-            xc[X_ZP + 5 * i + 4] = 0.0
-        xc[X_ZY] = ey[0]
-        xc[X_ZY + 1] = ey[1]
+        e = error_states_s(Pc, x, R, sph, cph, cth, psi, xc[0], xc[1], ref)
+        _start_chain(xc, X_ZP, e[0], e[3], e[6], e[9])
+        _start_chain(xc, X_ZP + 5, e[1], e[4], e[7], e[10])
+        _start_chain(xc, X_ZP + 10, e[2], e[5], e[8], e[11])
+        xc[X_ZY] = e[12]
+        xc[X_ZY + 1] = e[13]
         xc[X_ZY + 2] = 0.0
         xc[X_STARTED] = 1.0
     elif cp[C_APPLIED] != 0.0:
         for i in range(4):
             if u_applied[i] != xc[X_UPREV + i]:
-                _applied_correction(Pc, cp, xc, u_applied, work)
+                _applied_correction(Pc, cp, xc, u_applied)
                 break
-    v = work[_W_V : _W_V + 4]
-    for i in range(3):
-        z = xc[X_ZP + 5 * i : X_ZP + 5 * i + 5]
-        innovation = x[i] - ref[i] - z[0]  # measured e1 minus its prediction
-        for j in range(5):
-            z[j] += cp[C_LP + j] * innovation
-        s = z[4]
-        for j in range(4):
-            s += cp[C_KP + j] * z[j]
-        v[i] = -s  # v = -K z - f^
-    zy = xc[X_ZY : X_ZY + 3]
-    innovation = wrap_angle(wrap_angle(psi - ref[3]) - zy[0])  # e2 about its prediction
+    v0 = _position_channel(cp, xc, X_ZP, x[0] - ref[0])
+    v1 = _position_channel(cp, xc, X_ZP + 5, x[1] - ref[1])
+    v2 = _position_channel(cp, xc, X_ZP + 10, x[2] - ref[2])
+    innovation = wrap_angle(wrap_angle(psi - ref[3]) - xc[X_ZY])  # e2 about its prediction
     for j in range(3):
-        zy[j] += cp[C_LY + j] * innovation
-    zy[0] = wrap_angle(zy[0])
-    v[3] = -(cp[C_KY] * zy[0] + cp[C_KY + 1] * zy[1] + zy[2])
-    ok, TMdd = fl_hinf_inputs(
-        Pc,
-        x,
-        R,
-        phi,
-        theta,
-        psi,
-        xc[0],
-        xc[1],
-        v,
-        ref,
-        cp,
-        work[_W_LAW : _W_LAW + 26],
-        B,
-        work45,
-        u_cmd,
+        xc[X_ZY + j] += cp[C_LY + j] * innovation
+    xc[X_ZY] = wrap_angle(xc[X_ZY])
+    v3 = -(cp[C_KY] * xc[X_ZY] + cp[C_KY + 1] * xc[X_ZY + 1] + xc[X_ZY + 2])
+    solved, TMdd, u, bm = fl_law(
+        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], v0, v1, v2, v3, ref, cp
     )
-    if not ok:
+    if not solved or not put_inputs(u, u_cmd):
         return False
-    tmp = work[_W_Z : _W_Z + 5]
-    for i in range(3):
-        _predict(cp, C_ADP, C_BDP, 5, xc[X_ZP + 5 * i : X_ZP + 5 * i + 5], v[i], tmp)
-    _predict(cp, C_ADY, C_BDY, 3, zy, v[3], tmp)
+    _predict(cp, C_ADP, C_BDP, 5, xc, X_ZP, v0, work)
+    _predict(cp, C_ADP, C_BDP, 5, xc, X_ZP + 5, v1, work)
+    _predict(cp, C_ADP, C_BDP, 5, xc, X_ZP + 10, v2, work)
+    _predict(cp, C_ADY, C_BDY, 3, xc, X_ZY, v3, work)
     for i in range(4):
         xc[X_UPREV + i] = u_cmd[i]
-    for i in range(3):
-        xc[X_BM + i] = B[i, 1]
-        xc[X_BM + 3 + i] = B[i, 2]
-    xc[X_BM + 6] = B[3, 2]
-    xc[X_BM + 7] = B[3, 3]
-    xc[0] += xc[1] * h + 0.5 * TMdd * h * h  # dynamic extension (14), T_M'' held
-    xc[1] += TMdd * h
+    for i in range(8):
+        xc[X_BM + i] = bm[i]
+    thrust_update(h, TMdd, xc)  # dynamic extension (14), T_M'' held
     return True
 
 

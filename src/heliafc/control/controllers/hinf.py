@@ -20,19 +20,29 @@ import math
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
-from heliafc.control.estimate import estimate_disturbance
-from heliafc.control.feedback_linearization import error_states, fl_terms, solve4
-from heliafc.model.inverse_aero import inverse_aero
-from heliafc.model.layout import P_G, P_M, X_OMEGA
+from heliafc._jit import jit_inline
+from heliafc.control.estimate import estimate_disturbance_s
+from heliafc.control.feedback_linearization import error_states_s, fl_terms_s, solve4_s
+from heliafc.model.inverse_aero import inverse_aero_s
+from heliafc.model.layout import P_G, P_M
 
 __all__ = [
     "afc_hinf_update",
     "fl_hinf_inputs",
-    "thrust_update",
+    "fl_law",
     "hinf_output",
     "hinf_prefilter_rhs",
     "hinf_update",
+    "put_inputs",
+    "thrust_update",
+    "trig",
+]
+
+F4 = tuple[float, float, float, float]
+F7 = tuple[float, float, float, float, float, float, float]
+F8 = tuple[float, float, float, float, float, float, float, float]
+F14 = tuple[
+    float, float, float, float, float, float, float, float, float, float, float, float, float, float
 ]
 
 # Eq. (19) is treated as singular below this fraction of the hover thrust m g, or when
@@ -42,12 +52,11 @@ _MIN_COS_PITCH = math.cos(math.radians(85.0))
 
 # Offsets in ``cp``.
 C_NZP, C_NZY, C_K1, C_K2, C_AFC = 0, 1, 2, 38, 40
-# Scratch ``work`` offsets: v~ (4), Delta (7), estimate work (4), z update (up to 64),
-# law work (26).
-_W_VT, _W_DELTA, _W_EST, _W_Z, _W_LAW = 0, 4, 11, 15, 80
+# Scratch ``work`` offset of the prefilter update (up to 64 floats).
+_W_Z = 15
 
 
-@jit
+@jit_inline
 def _afc_offsets(nzp: int, nzy: int) -> tuple[int, int, int, int, int, int, int, int, int, int]:
     """Offsets of Az, Bz, Cz, Phi, Gamma (position), then the same (yaw), in ``cp``."""
     o = C_AFC
@@ -64,28 +73,116 @@ def _afc_offsets(nzp: int, nzy: int) -> tuple[int, int, int, int, int, int, int,
     return a_p, b_p, c_p, f_p, g_p, a_y, b_y, c_y, f_y, g_y
 
 
-@jit
-def _affine(
-    cp: np.ndarray, oa: int, ob: int, n: int, m: int, z: np.ndarray, d: np.ndarray, out: np.ndarray
-) -> None:
-    """out = A z + B d with A (n x n) at ``oa`` and B (n x m) at ``ob`` in ``cp``."""
-    for i in range(n):
-        s = 0.0
-        for j in range(n):
-            s += cp[oa + i * n + j] * z[j]
-        for j in range(m):
-            s += cp[ob + i * m + j] * d[j]
-        out[i] = s
+@jit_inline
+def _dot(cp: np.ndarray, o: int, n: int, z: np.ndarray, oz: int) -> float:
+    """sum_j cp[o + j] z[oz + j], j < n, from 0."""
+    s = 0.0
+    for j in range(n):
+        s += cp[o + j] * z[oz + j]
+    return s
 
 
-@jit
-def _matvec(cp: np.ndarray, oc: int, rows: int, n: int, z: np.ndarray, out: np.ndarray) -> None:
-    """out = C z with C (rows x n) at ``oc`` in ``cp``."""
-    for i in range(rows):
-        s = 0.0
-        for j in range(n):
-            s += cp[oc + i * n + j] * z[j]
-        out[i] = s
+@jit_inline
+def _affine_pos(cp: np.ndarray, oa: int, ob: int, n: int, z: np.ndarray, oz: int, d: F7) -> float:
+    """Row i of A z + B d, A (n x n) from ``oa``, B (n x 6) from ``ob`` (offsets of row i),
+    d = Delta1, Delta2 (the first six of ``d``)."""
+    s = _dot(cp, oa, n, z, oz)
+    s += cp[ob] * d[0]
+    s += cp[ob + 1] * d[1]
+    s += cp[ob + 2] * d[2]
+    s += cp[ob + 3] * d[3]
+    s += cp[ob + 4] * d[4]
+    s += cp[ob + 5] * d[5]
+    return s
+
+
+@jit_inline
+def trig(phi: float, theta: float) -> F4:
+    """(sin phi, cos phi, cos theta, tan theta), each computed once per sample."""
+    return math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta)
+
+
+@jit_inline
+def _gain_row(cp: np.ndarray, o: int, v: float, e: F14) -> float:
+    """v + sum_j cp[o + j] e[j], j < 12, term by term in order (Eq. 66)."""
+    return (
+        v
+        + cp[o] * e[0]
+        + cp[o + 1] * e[1]
+        + cp[o + 2] * e[2]
+        + cp[o + 3] * e[3]
+        + cp[o + 4] * e[4]
+        + cp[o + 5] * e[5]
+        + cp[o + 6] * e[6]
+        + cp[o + 7] * e[7]
+        + cp[o + 8] * e[8]
+        + cp[o + 9] * e[9]
+        + cp[o + 10] * e[10]
+        + cp[o + 11] * e[11]
+    )
+
+
+@jit_inline
+def fl_law(
+    Pc: np.ndarray,
+    x: np.ndarray,
+    R: np.ndarray,
+    sph: float,
+    cph: float,
+    cth: float,
+    tth: float,
+    psi: float,
+    TM: float,
+    TMd: float,
+    vt0: float,
+    vt1: float,
+    vt2: float,
+    vt3: float,
+    ref: np.ndarray,
+    cp: np.ndarray,
+) -> tuple[bool, float, F4, F8]:
+    """Eq. (19), (31) with v = K x + v~, from the sample's :func:`trig` values.
+
+    ``vt0..vt3``: the AFC inputs [v~1 (3), v~2] (zero for ``hinf``). Returns
+    (solved, T_M'', inputs (a1s, b1s, theta_M, theta_T), the moment columns of B
+    [B[0:3, 1], B[0:3, 2], B[3, 2], B[3, 3]]); solved is False when B of Eq. (19)
+    is (near) singular. The inputs may still be non-finite when solved.
+    """
+    zero4 = (0.0, 0.0, 0.0, 0.0)
+    zero8 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    if not TM > _MIN_THRUST_FRACTION * Pc[P_M] * Pc[P_G] or abs(cth) < _MIN_COS_PITCH:
+        return False, 0.0, zero4, zero8  # B of Eq. (19) is (near) singular: T_M ~ 0 or ~90 deg
+    e = error_states_s(Pc, x, R, sph, cph, cth, psi, TM, TMd, ref)
+    f = fl_terms_s(Pc, R, sph, cph, cth, tth, x[10], x[11], x[12], TM, TMd)
+    r0 = ref[15] + _gain_row(cp, C_K1, vt0, e) - f[0]  # Eq. (19), v1 = K1 x + v~1 (66)
+    r1 = ref[16] + _gain_row(cp, C_K1 + 12, vt1, e) - f[1]
+    r2 = ref[17] + _gain_row(cp, C_K1 + 24, vt2, e) - f[2]
+    v2 = vt3 + cp[C_K2] * e[12] + cp[C_K2 + 1] * e[13]  # Eq. (67)
+    r3 = ref[11] + v2 - f[3]  # Eq. (19)
+    # B = [B1; B2] of Eq. (18) with its structural zeros
+    ok, s0, s1, s2, s3 = solve4_s(
+        f[4], f[5], f[6], 0.0,
+        f[7], f[8], f[9], 0.0,
+        f[10], f[11], f[12], 0.0,
+        0.0, 0.0, f[13], f[14],
+        r0, r1, r2, r3,
+    )  # fmt: skip
+    if not ok:
+        return False, 0.0, zero4, zero8
+    u = inverse_aero_s(Pc, TM, s1, s2, s3)  # Eq. (31)
+    return True, s0, u, (f[5], f[8], f[11], f[6], f[9], f[12], f[13], f[14])
+
+
+@jit_inline
+def put_inputs(u: F4, out: np.ndarray) -> bool:
+    """Write ``u`` into ``out``; whether all four are finite."""
+    out[0] = u[0]
+    out[1] = u[1]
+    out[2] = u[2]
+    out[3] = u[3]
+    return (
+        math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(u[2]) and math.isfinite(u[3])
+    )
 
 
 @jit_inline
@@ -106,39 +203,23 @@ def fl_hinf_inputs(
     work45: np.ndarray,
     u: np.ndarray,
 ) -> tuple[bool, float]:
-    """Commanded inputs ``u`` and T_M'' of Eq. (19), (31) with v = K x + v~.
+    """Commanded inputs ``u`` and T_M'' of Eq. (19), (31) with v = K x + v~ (:func:`fl_law`).
 
     ``vt`` (4): the AFC inputs [v~1 (3), v~2] (zero for ``hinf``). Returns
-    (ok, T_M''); ok is False when B of Eq. (19) is (near) singular.
-    ``work`` needs 26 floats, ``B`` is a (4, 4) and ``work45`` a (4, 5) scratch.
+    (ok, T_M''); ok is False when B of Eq. (19) is (near) singular or the
+    inputs are not finite. The scratch arrays ``work``, ``B`` and ``work45`` are
+    not used (kept for the callers that pass them).
     """
-    if not TM > _MIN_THRUST_FRACTION * Pc[P_M] * Pc[P_G] or abs(math.cos(theta)) < _MIN_COS_PITCH:
-        return False, 0.0  # B of Eq. (19) is (near) singular: T_M ~ 0 or pitch ~ 90 deg
-    ex = work[0:12]
-    ey = work[12:14]
-    A = work[14:18]
-    rhs = work[18:22]
-    sol = work[22:26]
-    w = x[X_OMEGA : X_OMEGA + 3]
-    error_states(Pc, x, R, phi, theta, psi, TM, TMd, ref, ex, ey)
-    fl_terms(Pc, R, phi, theta, w, TM, TMd, A, B)
-    for i in range(3):
-        v1 = vt[i]
-        for j in range(12):
-            v1 += cp[C_K1 + 12 * i + j] * ex[j]  # v1 = K1 x + v~1, Eq. (66)
-        rhs[i] = ref[15 + i] + v1 - A[i]  # Eq. (19)
-    v2 = vt[3] + cp[C_K2] * ey[0] + cp[C_K2 + 1] * ey[1]  # Eq. (67)
-    rhs[3] = ref[11] + v2 - A[3]  # Eq. (19)
-    if not solve4(B, rhs, sol, work45):
+    sph, cph, cth, tth = trig(phi, theta)
+    solved, TMdd, ui, _ = fl_law(
+        Pc, x, R, sph, cph, cth, tth, psi, TM, TMd, vt[0], vt[1], vt[2], vt[3], ref, cp
+    )
+    if not solved or not put_inputs(ui, u):
         return False, 0.0
-    inverse_aero(Pc, TM, sol[1], sol[2], sol[3], u)  # Eq. (31)
-    for i in range(4):
-        if not math.isfinite(u[i]):
-            return False, 0.0
-    return True, sol[0]
+    return True, TMdd
 
 
-@jit
+@jit_inline
 def thrust_update(h: float, TMdd: float, xc: np.ndarray) -> None:
     """T_M, T_M' of the dynamic extension (14) with T_M'' held over the sample."""
     xc[0] += xc[1] * h + 0.5 * TMdd * h * h
@@ -163,29 +244,14 @@ def hinf_update(
     work45: np.ndarray,
 ) -> bool:
     """One sample of ``hinf``: v = K x; False when Eq. (19) is singular."""
-    vt = work[_W_VT : _W_VT + 4]
-    for i in range(4):
-        vt[i] = 0.0
-    ok, TMdd = fl_hinf_inputs(
-        Pc,
-        x,
-        R,
-        phi,
-        theta,
-        psi,
-        xc[0],
-        xc[1],
-        vt,
-        ref,
-        cp,
-        work[_W_LAW : _W_LAW + 26],
-        B,
-        work45,
-        u_cmd,
+    sph, cph, cth, tth = trig(phi, theta)
+    solved, TMdd, u, _ = fl_law(
+        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], 0.0, 0.0, 0.0, 0.0, ref, cp
     )
-    if ok:
-        thrust_update(h, TMdd, xc)
-    return ok
+    if not solved or not put_inputs(u, u_cmd):
+        return False
+    thrust_update(h, TMdd, xc)
+    return True
 
 
 @jit_inline
@@ -214,53 +280,34 @@ def afc_hinf_update(
     prefilters, then Eq. (19) with v = K x + v~.
     """
     nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
-    a_p, b_p, c_p, f_p, g_p, a_y, b_y, c_y, f_y, g_y = _afc_offsets(nzp, nzy)
-    vt = work[_W_VT : _W_VT + 4]
-    delta = work[_W_DELTA : _W_DELTA + 7]
-    estimate_disturbance(
-        Pc,
-        acc,
-        R,
-        phi,
-        theta,
-        x[X_OMEGA : X_OMEGA + 3],
-        xc[0],
-        u_applied,
-        work[_W_EST : _W_EST + 4],
-        delta,
+    _, _, c_p, f_p, g_p, _, _, c_y, f_y, g_y = _afc_offsets(nzp, nzy)
+    sph, cph, cth, tth = trig(phi, theta)
+    d = estimate_disturbance_s(Pc, acc, R, sph, cph, cth, x[10], x[11], x[12], xc[0], u_applied)
+    zp, zy = 2, 2 + nzp  # offsets of z_pos, z_yaw in xc
+    vt0 = _dot(cp, c_p, nzp, xc, zp)  # v~1 = Cz z
+    vt1 = _dot(cp, c_p + nzp, nzp, xc, zp)
+    vt2 = _dot(cp, c_p + 2 * nzp, nzp, xc, zp)
+    vt3 = _dot(cp, c_y, nzy, xc, zy)  # v~2
+    for i in range(nzp):  # exact ZOH update
+        work[_W_Z + i] = _affine_pos(cp, f_p + i * nzp, g_p + i * 6, nzp, xc, zp, d)
+    for i in range(nzp):
+        xc[zp + i] = work[_W_Z + i]
+    for i in range(nzy):
+        s = _dot(cp, f_y + i * nzy, nzy, xc, zy)
+        s += cp[g_y + i] * d[6]
+        work[_W_Z + i] = s
+    for i in range(nzy):
+        xc[zy + i] = work[_W_Z + i]
+    solved, TMdd, u, _ = fl_law(
+        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
     )
-    zp = xc[2 : 2 + nzp]
-    zy = xc[2 + nzp : 2 + nzp + nzy]
-    ztmp = work[_W_Z:_W_LAW]
-    _matvec(cp, c_p, 3, nzp, zp, vt[0:3])  # v~1
-    _matvec(cp, c_y, 1, nzy, zy, vt[3:4])  # v~2
-    _affine(cp, f_p, g_p, nzp, 6, zp, delta[0:6], ztmp)  # exact ZOH update
-    zp[:] = ztmp[0:nzp]
-    _affine(cp, f_y, g_y, nzy, 1, zy, delta[6:7], ztmp)
-    zy[:] = ztmp[0:nzy]
-    ok, TMdd = fl_hinf_inputs(
-        Pc,
-        x,
-        R,
-        phi,
-        theta,
-        psi,
-        xc[0],
-        xc[1],
-        vt,
-        ref,
-        cp,
-        work[_W_LAW : _W_LAW + 26],
-        B,
-        work45,
-        u_cmd,
-    )
-    if ok:
-        thrust_update(h, TMdd, xc)
-    return ok
+    if not solved or not put_inputs(u, u_cmd):
+        return False
+    thrust_update(h, TMdd, xc)
+    return True
 
 
-@jit
+@jit_inline
 def hinf_output(
     afc: bool,
     x: np.ndarray,
@@ -279,39 +326,26 @@ def hinf_output(
     work45: np.ndarray,
 ) -> bool:
     """Continuous form, output part: ``u_cmd`` and the thrust-state derivatives."""
-    vt = work[_W_VT : _W_VT + 4]
-    for i in range(4):
-        vt[i] = 0.0
+    vt0 = vt1 = vt2 = vt3 = 0.0
     if afc:
         nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
         _, _, c_p, _, _, _, _, c_y, _, _ = _afc_offsets(nzp, nzy)
-        _matvec(cp, c_p, 3, nzp, xc[2 : 2 + nzp], vt[0:3])  # v~1
-        _matvec(cp, c_y, 1, nzy, xc[2 + nzp : 2 + nzp + nzy], vt[3:4])  # v~2
-    ok, TMdd = fl_hinf_inputs(
-        Pc,
-        x,
-        R,
-        phi,
-        theta,
-        psi,
-        xc[0],
-        xc[1],
-        vt,
-        ref,
-        cp,
-        work[_W_LAW : _W_LAW + 26],
-        B,
-        work45,
-        u_cmd,
+        vt0 = _dot(cp, c_p, nzp, xc, 2)  # v~1
+        vt1 = _dot(cp, c_p + nzp, nzp, xc, 2)
+        vt2 = _dot(cp, c_p + 2 * nzp, nzp, xc, 2)
+        vt3 = _dot(cp, c_y, nzy, xc, 2 + nzp)  # v~2
+    sph, cph, cth, tth = trig(phi, theta)
+    solved, TMdd, u, _ = fl_law(
+        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
     )
-    if not ok:
+    if not solved or not put_inputs(u, u_cmd):
         return False
     dxc[0] = xc[1]
     dxc[1] = TMdd
     return True
 
 
-@jit
+@jit_inline
 def hinf_prefilter_rhs(
     x: np.ndarray,
     R: np.ndarray,
@@ -328,18 +362,13 @@ def hinf_prefilter_rhs(
     """Continuous form, measurement part of ``afc_hinf``: z' = Az z + Bz Delta, Eq. (63)."""
     nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
     a_p, b_p, _, _, _, a_y, b_y, _, _, _ = _afc_offsets(nzp, nzy)
-    delta = work[_W_DELTA : _W_DELTA + 7]
-    estimate_disturbance(
-        Pc,
-        acc,
-        R,
-        phi,
-        theta,
-        x[X_OMEGA : X_OMEGA + 3],
-        xc[0],
+    d = estimate_disturbance_s(
+        Pc, acc, R, math.sin(phi), math.cos(phi), math.cos(theta), x[10], x[11], x[12], xc[0],
         u_applied,
-        work[_W_EST : _W_EST + 4],
-        delta,
-    )
-    _affine(cp, a_p, b_p, nzp, 6, xc[2 : 2 + nzp], delta[0:6], dxc[2 : 2 + nzp])
-    _affine(cp, a_y, b_y, nzy, 1, xc[2 + nzp : 2 + nzp + nzy], delta[6:7], dxc[2 + nzp :])
+    )  # fmt: skip
+    for i in range(nzp):
+        dxc[2 + i] = _affine_pos(cp, a_p + i * nzp, b_p + i * 6, nzp, xc, 2, d)
+    for i in range(nzy):
+        s = _dot(cp, a_y + i * nzy, nzy, xc, 2 + nzp)
+        s += cp[b_y + i] * d[6]
+        dxc[2 + nzp + i] = s

@@ -16,7 +16,7 @@ when theta_T is.
 
 Parameters ``cp``: [0, 0, K (3 x 12, row-major), K2 (1 x 2), K_I pos (3 x 3,
 row-major), k_I yaw, anti-windup flag]; K and K2 at the offsets that
-:func:`heliafc.control.controllers.hinf.fl_hinf_inputs` reads.
+:func:`heliafc.control.controllers.hinf.fl_law` reads.
 
 The gains are data (``data/tunings/hinf_i.toml``), written by
 ``python -m heliafc.control.controllers.hinf_i_tuning --write``.
@@ -30,7 +30,14 @@ from typing import Any
 import numpy as np
 
 from heliafc._jit import jit_inline
-from heliafc.control.controllers.hinf import C_K1, C_K2, fl_hinf_inputs, thrust_update
+from heliafc.control.controllers.hinf import (
+    C_K1,
+    C_K2,
+    fl_law,
+    put_inputs,
+    thrust_update,
+    trig,
+)
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.controllers.tuning import load_tuning, tuning_path
 from heliafc.control.feedback_linearization import wrap_angle
@@ -49,15 +56,23 @@ NAME = "hinf_i"
 ANTI_WINDUP = ("conditional", "none")
 _REQUIRED = ("position_gain", "yaw_gain", "anti_windup")
 
-# Offsets in ``cp`` after the K1, K2 of fl_hinf_inputs; in ``work``.
+# Offsets in ``cp`` after the K1, K2 of fl_law.
 C_KIP, C_KIY, C_AW = C_K2 + 2, C_K2 + 11, C_K2 + 12
 _N_CP = C_AW + 1
-_W_VT, _W_LAW = 0, 4
 
 
 @jit_inline
 def _at_limit(Pc: np.ndarray, u: np.ndarray, i: int) -> bool:
     return u[i] <= Pc[P_LIM_LO + i] or u[i] >= Pc[P_LIM_HI + i]
+
+
+@jit_inline
+def _integral_term(cp: np.ndarray, i: int, xc: np.ndarray) -> float:
+    """Row ``i`` of K_I pos zeta_pos."""
+    s = 0.0
+    for j in range(3):
+        s += cp[C_KIP + 3 * i + j] * xc[2 + j]
+    return s
 
 
 @jit_inline
@@ -79,31 +94,15 @@ def hinf_i_update(
 ) -> bool:
     """One sample of ``hinf_i``: v = K x + K_I zeta, then zeta += h e; False when (19) is
     singular."""
-    vt = work[_W_VT : _W_VT + 4]
-    for i in range(3):
-        s = 0.0
-        for j in range(3):
-            s += cp[C_KIP + 3 * i + j] * xc[2 + j]
-        vt[i] = s
-    vt[3] = cp[C_KIY] * xc[5]
-    ok, TMdd = fl_hinf_inputs(
-        Pc,
-        x,
-        R,
-        phi,
-        theta,
-        psi,
-        xc[0],
-        xc[1],
-        vt,
-        ref,
-        cp,
-        work[_W_LAW : _W_LAW + 26],
-        B,
-        work45,
-        u_cmd,
+    vt0 = _integral_term(cp, 0, xc)
+    vt1 = _integral_term(cp, 1, xc)
+    vt2 = _integral_term(cp, 2, xc)
+    vt3 = cp[C_KIY] * xc[5]
+    sph, cph, cth, tth = trig(phi, theta)
+    solved, TMdd, u, _ = fl_law(
+        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
     )
-    if not ok:
+    if not solved or not put_inputs(u, u_cmd):
         return False
     thrust_update(h, TMdd, xc)
     freeze_pos = freeze_yaw = False

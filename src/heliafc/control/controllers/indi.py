@@ -39,7 +39,7 @@ import numpy as np
 from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.indi_design import IndiTuning, butterworth
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
-from heliafc.control.feedback_linearization import solve4, wrap_angle
+from heliafc.control.feedback_linearization import solve4_s, wrap_angle
 from heliafc.model.layout import (
     P_G,
     P_IXX,
@@ -80,16 +80,14 @@ CH_ACC, CH_ALPHA, CH_U, CH_ATT, N_CH = 0, 3, 6, 10, 12
 # ``xc``: the primed flag, then the filter states of channel c at 1 + 2 c.
 X_PRIMED, X_FILT = 0, 1
 N_XC = 1 + 2 * N_CH
-# Scratch ``work``: filtered signals (12), desired Euler accelerations (3), increments (4),
-# the solve of the outer increment (4).
-_W_F, _W_ETA, _W_NU, _W_SOL = 0, 12, 15, 19
+# Scratch ``work``: the filtered signals (12).
 
 # Singular below this fraction of m g of thrust, or when |cos| of roll or pitch < cos(85 deg).
 _MIN_THRUST_FRACTION = 1e-3
 _MIN_COS = math.cos(math.radians(85.0))
 
 
-@jit
+@jit_inline
 def _signal(c: int, acc: np.ndarray, u_applied: np.ndarray, phi: float, theta: float) -> float:
     """The raw value of filtered channel ``c``."""
     if c < CH_U:
@@ -99,7 +97,7 @@ def _signal(c: int, acc: np.ndarray, u_applied: np.ndarray, phi: float, theta: f
     return phi if c == CH_ATT else theta
 
 
-@jit
+@jit_inline
 def sync_filter(
     cp: np.ndarray,
     xc: np.ndarray,
@@ -130,6 +128,27 @@ def sync_filter(
     xc[X_PRIMED] = 1.0
 
 
+@jit_inline
+def _thrust_vector_jacobian_s(
+    sph: float, cph: float, sth: float, cth: float, sps: float, cps: float, T: float, m: float
+) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """The (3, 3) of :func:`thrust_vector_jacobian`, row-major, from the sines and cosines
+    of the ZYX angles."""
+    k = -T / m
+    # R e_z = [cph sth cps + sph sps, cph sth sps - sph cps, cph cth]
+    return (
+        k * (-sph * sth * cps + cph * sps),
+        k * cph * cth * cps,
+        -(cph * sth * cps + sph * sps) / m,
+        k * (-sph * sth * sps - cph * cps),
+        k * cph * cth * sps,
+        -(cph * sth * sps - sph * cps) / m,
+        k * (-sph * cth),
+        -k * cph * sth,
+        -cph * cth / m,
+    )
+
+
 @jit
 def thrust_vector_jacobian(
     phi: float, theta: float, psi: float, T: float, m: float, G: np.ndarray
@@ -139,24 +158,47 @@ def thrust_vector_jacobian(
     The rest of the (4, 4) ``G`` is set to the identity row and column, so
     :func:`~heliafc.control.feedback_linearization.solve4` solves the 3 x 3 system.
     """
-    sph, cph = math.sin(phi), math.cos(phi)
-    sth, cth = math.sin(theta), math.cos(theta)
-    sps, cps = math.sin(psi), math.cos(psi)
-    k = -T / m
-    # R e_z = [cph sth cps + sph sps, cph sth sps - sph cps, cph cth]
-    G[0, 0] = k * (-sph * sth * cps + cph * sps)
-    G[1, 0] = k * (-sph * sth * sps - cph * cps)
-    G[2, 0] = k * (-sph * cth)
-    G[0, 1] = k * cph * cth * cps
-    G[1, 1] = k * cph * cth * sps
-    G[2, 1] = -k * cph * sth
-    G[0, 2] = -(cph * sth * cps + sph * sps) / m
-    G[1, 2] = -(cph * sth * sps - sph * cps) / m
-    G[2, 2] = -cph * cth / m
+    g = _thrust_vector_jacobian_s(
+        math.sin(phi),
+        math.cos(phi),
+        math.sin(theta),
+        math.cos(theta),
+        math.sin(psi),
+        math.cos(psi),
+        T,
+        m,
+    )
     for i in range(3):
+        for j in range(3):
+            G[i, j] = g[3 * i + j]
         G[i, 3] = 0.0
         G[3, i] = 0.0
     G[3, 3] = 1.0
+
+
+@jit_inline
+def _euler_to_body_accel_s(
+    sph: float,
+    cph: float,
+    sth: float,
+    cth: float,
+    p: float,
+    q: float,
+    r: float,
+    e0: float,
+    e1: float,
+    e2: float,
+) -> tuple[float, float, float]:
+    """:func:`euler_to_body_accel` from the sines and cosines of roll and pitch."""
+    u = q * sph + r * cph
+    v = q * cph - r * sph
+    phid = p + u * sth / cth
+    thetad = v
+    c0 = v * phid * sth / cth + u * thetad / (cth * cth)
+    c1 = -u * phid
+    c2 = v * phid / cth + u * sth * thetad / (cth * cth)
+    d0, d1, d2 = e0 - c0, e1 - c1, e2 - c2
+    return d0 - sth * d2, cph * d1 + sph * cth * d2, -sph * d1 + cph * cth * d2
 
 
 @jit
@@ -166,20 +208,32 @@ def euler_to_body_accel(
     """Body angular acceleration ``alpha`` giving the ZYX Euler accelerations ``eta_dd`` at
     the attitude (phi, theta) and body rates ``w``: eta'' = E alpha + E' w with
     eta' = E w (Eq. 15), solved as alpha = E^-1 (eta'' - E' w)."""
-    p, q, r = w[0], w[1], w[2]
-    sph, cph = math.sin(phi), math.cos(phi)
-    sth, cth = math.sin(theta), math.cos(theta)
-    u = q * sph + r * cph
-    v = q * cph - r * sph
-    phid = p + u * sth / cth
-    thetad = v
-    c0 = v * phid * sth / cth + u * thetad / (cth * cth)
-    c1 = -u * phid
-    c2 = v * phid / cth + u * sth * thetad / (cth * cth)
-    d0, d1, d2 = eta_dd[0] - c0, eta_dd[1] - c1, eta_dd[2] - c2
-    alpha[0] = d0 - sth * d2
-    alpha[1] = cph * d1 + sph * cth * d2
-    alpha[2] = -sph * d1 + cph * cth * d2
+    alpha[0], alpha[1], alpha[2] = _euler_to_body_accel_s(
+        math.sin(phi),
+        math.cos(phi),
+        math.sin(theta),
+        math.cos(theta),
+        w[0],
+        w[1],
+        w[2],
+        eta_dd[0],
+        eta_dd[1],
+        eta_dd[2],
+    )
+
+
+@jit_inline
+def _increment_inputs_s(
+    P: np.ndarray, nu0: float, nu1: float, nu2: float, nu3: float
+) -> tuple[float, float, float, float]:
+    """:func:`increment_inputs` of nu = (nu0, nu1, nu2, nu3)."""
+    dthm = nu0 / P[S_TM1]
+    dqm = P[S_QM1] * dthm
+    db1s = (P[P_IXX] * nu1 - P[S_L2] * dqm) / P[S_L1]
+    dtt = (P[P_IZZ] * nu3 - P[S_N1] * dqm) / P[S_N2]
+    dtht = dtt / P[S_TT1]
+    da1s = (P[P_IYY] * nu2 - P[S_M2] * nu0 - P[S_M3] * P[S_QT1] * dtht) / P[S_M1]
+    return da1s, db1s, dthm, dtht
 
 
 @jit
@@ -187,16 +241,19 @@ def increment_inputs(P: np.ndarray, nu: np.ndarray, du: np.ndarray) -> None:
     """Delta u = G^-1 nu, nu = [Delta T_M, Delta w'] (G of
     :func:`~heliafc.control.controllers.indi_design.control_effectiveness`), by the back
     substitution of Eq. (31) on the increments."""
-    dthm = nu[0] / P[S_TM1]
-    dqm = P[S_QM1] * dthm
-    db1s = (P[P_IXX] * nu[1] - P[S_L2] * dqm) / P[S_L1]
-    dtt = (P[P_IZZ] * nu[3] - P[S_N1] * dqm) / P[S_N2]
-    dtht = dtt / P[S_TT1]
-    da1s = (P[P_IYY] * nu[2] - P[S_M2] * nu[0] - P[S_M3] * P[S_QT1] * dtht) / P[S_M1]
-    du[0] = da1s
-    du[1] = db1s
-    du[2] = dthm
-    du[3] = dtht
+    du[0], du[1], du[2], du[3] = _increment_inputs_s(P, nu[0], nu[1], nu[2], nu[3])
+
+
+@jit_inline
+def _acceleration_increment(
+    cp: np.ndarray, x: np.ndarray, ref: np.ndarray, f: np.ndarray, i: int
+) -> float:
+    """Desired acceleration (PD plus the reference) minus the filtered one in ``f``, axis
+    ``i``."""
+    kp = cp[C_KP_V] if i == 2 else cp[C_KP_H]
+    kd = cp[C_KD_V] if i == 2 else cp[C_KD_H]
+    a_des = ref[8 + i] + kd * (ref[4 + i] - x[3 + i]) + kp * (ref[i] - x[i])
+    return a_des - f[CH_ACC + i]
 
 
 @jit_inline
@@ -222,45 +279,48 @@ def indi_update(
     is singular (thrust ~ 0, roll or pitch ~ 90 deg) or the inputs are not finite."""
     m = Pc[P_M]
     T_applied = Pc[S_TM1] * u_applied[2] + Pc[S_TM2]  # Eq. (30) at the applied inputs
+    sph, cph = math.sin(phi), math.cos(phi)
+    sth, cth = math.sin(theta), math.cos(theta)
     if (
         not T_applied > _MIN_THRUST_FRACTION * m * Pc[P_G]
-        or abs(math.cos(theta)) < _MIN_COS
-        or abs(math.cos(phi)) < _MIN_COS
+        or abs(cth) < _MIN_COS
+        or abs(cph) < _MIN_COS
     ):
         return False
-    f = work[_W_F : _W_F + N_CH]
+    f = work  # the filtered signals: work[0:12]
     sync_filter(cp, xc, acc, u_applied, phi, theta, f)
     # Outer loop: desired acceleration, its increment on the thrust vector.
-    rhs = work[_W_NU : _W_NU + 4]
-    for i in range(3):
-        kp = cp[C_KP_V] if i == 2 else cp[C_KP_H]
-        kd = cp[C_KD_V] if i == 2 else cp[C_KD_H]
-        a_des = ref[8 + i] + kd * (ref[4 + i] - x[3 + i]) + kp * (ref[i] - x[i])
-        rhs[i] = a_des - f[CH_ACC + i]
-    rhs[3] = 0.0
-    thrust_vector_jacobian(phi, theta, psi, T_applied, m, B)
-    sol = work[_W_SOL : _W_SOL + 4]
-    if not solve4(B, rhs, sol, work45):
+    r0 = _acceleration_increment(cp, x, ref, f, 0)
+    r1 = _acceleration_increment(cp, x, ref, f, 1)
+    r2 = _acceleration_increment(cp, x, ref, f, 2)
+    g = _thrust_vector_jacobian_s(sph, cph, sth, cth, math.sin(psi), math.cos(psi), T_applied, m)
+    ok, sol0, sol1, sol2, _ = solve4_s(
+        g[0], g[1], g[2], 0.0,
+        g[3], g[4], g[5], 0.0,
+        g[6], g[7], g[8], 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        r0, r1, r2, 0.0,
+    )  # fmt: skip
+    if not ok:
         return False
     tilt = cp[C_MAX_TILT]
-    phi_c = min(max(f[CH_ATT] + sol[0], -tilt), tilt)
-    theta_c = min(max(f[CH_ATT + 1] + sol[1], -tilt), tilt)
+    phi_c = min(max(f[CH_ATT] + sol0, -tilt), tilt)
+    theta_c = min(max(f[CH_ATT + 1] + sol1, -tilt), tilt)
     # Attitude: Euler accelerations, then body angular accelerations.
-    w = x[X_OMEGA : X_OMEGA + 3]
-    sph, cph = math.sin(phi), math.cos(phi)
-    phid = w[0] + (w[1] * sph + w[2] * cph) * math.tan(theta)
-    thetad = w[1] * cph - w[2] * sph
-    psid = (w[1] * sph + w[2] * cph) / math.cos(theta)  # Eq. (15)
-    eta = work[_W_ETA : _W_ETA + 3]
-    eta[0] = cp[C_WA2] * (phi_c - phi) - cp[C_2ZWA] * phid
-    eta[1] = cp[C_WA2] * (theta_c - theta) - cp[C_2ZWA] * thetad
-    eta[2] = ref[11] + cp[C_KD_Y] * (ref[7] - psid) - cp[C_KP_Y] * wrap_angle(psi - ref[3])
-    nu = rhs  # reused: [Delta T_M, Delta w'] of the inner loop
-    euler_to_body_accel(phi, theta, w, eta, nu[1:4])
-    nu[0] = sol[2]  # T_c - T_f: the thrust increment, T_f of Eq. (30) at the filtered inputs
-    for i in range(3):
-        nu[1 + i] -= f[CH_ALPHA + i]
-    increment_inputs(Pc, nu, u_cmd)
+    p, q, r = x[X_OMEGA], x[X_OMEGA + 1], x[X_OMEGA + 2]
+    phid = p + (q * sph + r * cph) * math.tan(theta)
+    thetad = q * cph - r * sph
+    psid = (q * sph + r * cph) / cth  # Eq. (15)
+    eta0 = cp[C_WA2] * (phi_c - phi) - cp[C_2ZWA] * phid
+    eta1 = cp[C_WA2] * (theta_c - theta) - cp[C_2ZWA] * thetad
+    eta2 = ref[11] + cp[C_KD_Y] * (ref[7] - psid) - cp[C_KP_Y] * wrap_angle(psi - ref[3])
+    al0, al1, al2 = _euler_to_body_accel_s(sph, cph, sth, cth, p, q, r, eta0, eta1, eta2)
+    # the inner loop's [Delta T_M, Delta w']: T_c - T_f, the thrust increment (T_f of
+    # Eq. 30 at the filtered inputs), and the angular-acceleration increments
+    du = _increment_inputs_s(
+        Pc, sol2, al0 - f[CH_ALPHA], al1 - f[CH_ALPHA + 1], al2 - f[CH_ALPHA + 2]
+    )
+    u_cmd[0], u_cmd[1], u_cmd[2], u_cmd[3] = du
     for i in range(4):
         u_cmd[i] += f[CH_U + i]
         if not math.isfinite(u_cmd[i]):

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from heliafc._jit import jit
+from heliafc._jit import jit_inline
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.controllers.tuning import load_tuning, tuning_path
 from heliafc.control.feedback_linearization import wrap_angle
@@ -35,8 +35,31 @@ NAME = "lqr"
 GAIN_ROWS = ("K_a1s", "K_b1s", "K_theta_M", "K_theta_T")
 _C_K = 4
 
+F12 = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
 
-@jit
+
+@jit_inline
+def _input(cp: np.ndarray, i: int, d: F12) -> float:
+    """Input ``i``: u_hover_i - sum_j K[i, j] d[j], term by term in order."""
+    o = _C_K + 12 * i
+    return (
+        cp[i]
+        - cp[o] * d[0]
+        - cp[o + 1] * d[1]
+        - cp[o + 2] * d[2]
+        - cp[o + 3] * d[3]
+        - cp[o + 4] * d[4]
+        - cp[o + 5] * d[5]
+        - cp[o + 6] * d[6]
+        - cp[o + 7] * d[7]
+        - cp[o + 8] * d[8]
+        - cp[o + 9] * d[9]
+        - cp[o + 10] * d[10]
+        - cp[o + 11] * d[11]
+    )
+
+
+@jit_inline
 def lqr_update(
     x: np.ndarray,
     phi: float,
@@ -47,28 +70,26 @@ def lqr_update(
     u_cmd: np.ndarray,
     work: np.ndarray,
 ) -> bool:
-    """One sample of ``lqr``: u = u_hover - K (xi - xi_ref)."""
-    d = work[0:12]
+    """One sample of ``lqr``: u = u_hover - K (xi - xi_ref) (``work`` is not used)."""
     c, s = math.cos(psi), math.sin(psi)
     ex, ey = x[0] - ref[0], x[1] - ref[1]
-    d[0] = c * ex + s * ey  # heading frame
-    d[1] = -s * ex + c * ey
-    d[2] = x[2] - ref[2]
-    ex, ey = x[3] - ref[4], x[4] - ref[5]  # reference velocity as feed-forward
-    d[3] = c * ex + s * ey
-    d[4] = -s * ex + c * ey
-    d[5] = x[5] - ref[6]
-    d[6] = phi
-    d[7] = theta
-    d[8] = wrap_angle(psi - ref[3])
-    d[9] = x[X_OMEGA]
-    d[10] = x[X_OMEGA + 1]
-    d[11] = x[X_OMEGA + 2] - ref[7]  # r ~ psi' at level attitude
+    evx, evy = x[3] - ref[4], x[4] - ref[5]  # reference velocity as feed-forward
+    d = (
+        c * ex + s * ey,  # heading frame
+        -s * ex + c * ey,
+        x[2] - ref[2],
+        c * evx + s * evy,
+        -s * evx + c * evy,
+        x[5] - ref[6],
+        phi,
+        theta,
+        wrap_angle(psi - ref[3]),
+        x[X_OMEGA],
+        x[X_OMEGA + 1],
+        x[X_OMEGA + 2] - ref[7],  # r ~ psi' at level attitude
+    )
     for i in range(4):
-        v = cp[i]
-        for j in range(12):
-            v -= cp[_C_K + 12 * i + j] * d[j]
-        u_cmd[i] = v
+        u_cmd[i] = _input(cp, i, d)
     return True
 
 

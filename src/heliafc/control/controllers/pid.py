@@ -44,9 +44,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
+from heliafc._jit import jit_inline
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
-from heliafc.model.inverse_aero import inverse_aero
+from heliafc.model.inverse_aero import inverse_aero_s
 from heliafc.model.layout import (
     P_G,
     P_IXX,
@@ -81,12 +81,12 @@ MIN_VERTICAL = 0.1
 _W_EV, _W_EW, _W_F, _W_RD, _W_SAT = 0, 3, 6, 9, 18
 
 
-@jit
+@jit_inline
 def _sign(x: float) -> float:
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
 
-@jit
+@jit_inline
 def _sqrt_controller(e: float, k: float, a: float) -> float:
     """Velocity set-point for the error ``e`` (ArduPilot's ``sqrt_controller``): ``k e``
     while ``|e| <= a / k^2``, beyond it ``sqrt(2 a (|e| - a / (2 k^2)))`` with the sign of
@@ -100,13 +100,13 @@ def _sqrt_controller(e: float, k: float, a: float) -> float:
     return math.copysign(math.sqrt(2.0 * a * (abs(e) - 0.5 * linear)), e)
 
 
-@jit
-def _re(R: np.ndarray, Rd: np.ndarray, i: int, j: int) -> float:
-    """Entry (i, j) of R^T R_d, R_d row-major in ``Rd``."""
-    return R[0, i] * Rd[j] + R[1, i] * Rd[3 + j] + R[2, i] * Rd[6 + j]
+@jit_inline
+def _re(R: np.ndarray, work: np.ndarray, i: int, j: int) -> float:
+    """Entry (i, j) of R^T R_d, R_d row-major in ``work`` from ``_W_RD``."""
+    return R[0, i] * work[_W_RD + j] + R[1, i] * work[_W_RD + 3 + j] + R[2, i] * work[_W_RD + 6 + j]
 
 
-@jit
+@jit_inline
 def _bound(xc: np.ndarray, k: int, limit: float, gain: float) -> None:
     """|gain xc[k]| <= limit."""
     if gain > 0.0 and abs(gain * xc[k]) > limit:
@@ -129,103 +129,114 @@ def pid_update(
 ) -> bool:
     """One sample of ``pid``; False when the inputs come out non-finite."""
     m, g = Pc[P_M], Pc[P_G]
-    v = x[X_VEL : X_VEL + 3]
-    w = x[X_OMEGA : X_OMEGA + 3]
     if xc[X_STARTED] == 0.0:  # derivatives start at zero
         for i in range(3):
-            xc[X_VPREV + i] = v[i]
-            xc[X_WPREV + i] = w[i]
+            xc[X_VPREV + i] = x[X_VEL + i]
+            xc[X_WPREV + i] = x[X_OMEGA + i]
         xc[X_STARTED] = 1.0
-    clip = work[_W_SAT : _W_SAT + 4]  # +1: clipped at the upper limit, -1: at the lower
+    # clip = work[_W_SAT:]: +1: clipped at the upper limit, -1: at the lower
     for i in range(4):
-        clip[i] = _sign(xc[X_UPREV + i] - u_applied[i])
+        work[_W_SAT + i] = _sign(xc[X_UPREV + i] - u_applied[i])
     # position P (square-root beyond its linear range, the horizontal error as a vector)
     # with feed-forward, the velocity set-point limited (horizontal speed, vertical
     # speed); velocity PID (derivative of the measurement), feed-forward
-    e_v = work[_W_EV : _W_EV + 3]
-    F = work[_W_F : _W_F + 3]
     ex, ey = ref[0] - x[0], ref[1] - x[1]
     e_h = math.sqrt(ex * ex + ey * ey)
     k_h = cp[C_KPOS] if e_h == 0.0 else _sqrt_controller(e_h, cp[C_KPOS], cp[C_ACC]) / e_h
-    e_v[0] = ref[4] + k_h * ex  # the set-point, for now
-    e_v[1] = ref[5] + k_h * ey
-    e_v[2] = ref[6] + _sqrt_controller(ref[2] - x[2], cp[C_KPOS + 2], cp[C_ACC + 1])
-    speed = math.sqrt(e_v[0] * e_v[0] + e_v[1] * e_v[1])
+    work[_W_EV] = ref[4] + k_h * ex  # the set-point, for now
+    work[_W_EV + 1] = ref[5] + k_h * ey
+    work[_W_EV + 2] = ref[6] + _sqrt_controller(ref[2] - x[2], cp[C_KPOS + 2], cp[C_ACC + 1])
+    speed = math.sqrt(work[_W_EV] * work[_W_EV] + work[_W_EV + 1] * work[_W_EV + 1])
     if speed > cp[C_VMAX]:
-        e_v[0] *= cp[C_VMAX] / speed
-        e_v[1] *= cp[C_VMAX] / speed
-    e_v[2] = min(max(e_v[2], -cp[C_VMAX + 2]), cp[C_VMAX + 2])
+        work[_W_EV] *= cp[C_VMAX] / speed
+        work[_W_EV + 1] *= cp[C_VMAX] / speed
+    work[_W_EV + 2] = min(max(work[_W_EV + 2], -cp[C_VMAX + 2]), cp[C_VMAX + 2])
     for i in range(3):
-        xc[X_DV + i] = (xc[X_DV + i] + cp[C_WFV + i] * (v[i] - xc[X_VPREV + i])) / (
+        xc[X_DV + i] = (xc[X_DV + i] + cp[C_WFV + i] * (x[X_VEL + i] - xc[X_VPREV + i])) / (
             1.0 + cp[C_WFV + i] * h
         )
-        xc[X_VPREV + i] = v[i]
-        e_v[i] -= v[i]
+        xc[X_VPREV + i] = x[X_VEL + i]
+        work[_W_EV + i] -= x[X_VEL + i]
         a = (
             ref[8 + i]
-            + cp[C_KPV + i] * e_v[i]
+            + cp[C_KPV + i] * work[_W_EV + i]
             + cp[C_KIV + i] * xc[X_IV + i]
             - cp[C_KDV + i] * xc[X_DV + i]
         )
-        F[i] = -m * a  # thrust vector m (g e_z - a), NED, along the body z axis
-    F[2] += m * g
-    vertical_limited = F[2] < MIN_VERTICAL * m * g
+        work[_W_F + i] = -m * a  # thrust vector F = m (g e_z - a), NED, along body z
+    fx, fy, fz = work[_W_F], work[_W_F + 1], work[_W_F + 2] + m * g
+    vertical_limited = fz < MIN_VERTICAL * m * g
     if vertical_limited:
-        F[2] = MIN_VERTICAL * m * g
-    horizontal = math.sqrt(F[0] * F[0] + F[1] * F[1])
-    tilt_limited = horizontal > F[2] * cp[C_TANTILT]
+        fz = MIN_VERTICAL * m * g
+    horizontal = math.sqrt(fx * fx + fy * fy)
+    tilt_limited = horizontal > fz * cp[C_TANTILT]
     if tilt_limited:
-        s = F[2] * cp[C_TANTILT] / horizontal
-        F[0] *= s
-        F[1] *= s
-    T = F[0] * R[0, 2] + F[1] * R[1, 2] + F[2] * R[2, 2]  # on the current body z axis
+        s = fz * cp[C_TANTILT] / horizontal
+        fx *= s
+        fy *= s
+    T = fx * R[0, 2] + fy * R[1, 2] + fz * R[2, 2]  # on the current body z axis
     # desired attitude: body z along F, heading psi_d (PX4's thrust-to-attitude)
-    norm = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
-    Rd = work[_W_RD : _W_RD + 9]  # row-major, columns b1, b2, b3
-    b3x, b3y, b3z = F[0] / norm, F[1] / norm, F[2] / norm
+    norm = math.sqrt(fx * fx + fy * fy + fz * fz)
+    # R_d = work[_W_RD:], row-major, columns b1, b2, b3
+    b3x, b3y, b3z = fx / norm, fy / norm, fz / norm
     cy, sy = math.cos(ref[3]), math.sin(ref[3])
     b1x, b1y, b1z = cy * b3z, sy * b3z, -sy * b3y - cy * b3x  # y_C x b3, y_C = [-sy, cy, 0]
     n1 = math.sqrt(b1x * b1x + b1y * b1y + b1z * b1z)
     b1x, b1y, b1z = b1x / n1, b1y / n1, b1z / n1
-    Rd[0], Rd[3], Rd[6] = b1x, b1y, b1z
-    Rd[1], Rd[4], Rd[7] = b3y * b1z - b3z * b1y, b3z * b1x - b3x * b1z, b3x * b1y - b3y * b1x
-    Rd[2], Rd[5], Rd[8] = b3x, b3y, b3z
+    work[_W_RD], work[_W_RD + 3], work[_W_RD + 6] = b1x, b1y, b1z
+    work[_W_RD + 1], work[_W_RD + 4], work[_W_RD + 7] = (
+        b3y * b1z - b3z * b1y,
+        b3z * b1x - b3x * b1z,
+        b3x * b1y - b3y * b1x,
+    )
+    work[_W_RD + 2], work[_W_RD + 5], work[_W_RD + 8] = b3x, b3y, b3z
     # attitude error: 2 q_e (vector part, q_e0 >= 0) of R_e = R^T R_d, body frame,
     # = vee(R_e - R_e^T) / sqrt(1 + tr R_e)
-    tr = _re(R, Rd, 0, 0) + _re(R, Rd, 1, 1) + _re(R, Rd, 2, 2)
+    tr = _re(R, work, 0, 0) + _re(R, work, 1, 1) + _re(R, work, 2, 2)
     scale = 1.0 / math.sqrt(max(1.0 + tr, 1e-9))
-    e_w = work[_W_EW : _W_EW + 3]
     for i in range(3):
         j, k = (i + 1) % 3, (i + 2) % 3
-        e_att = (_re(R, Rd, k, j) - _re(R, Rd, j, k)) * scale
+        e_att = (_re(R, work, k, j) - _re(R, work, j, k)) * scale
         w_sp = cp[C_KATT + i] * e_att + ref[7] * R[2, i]  # + heading-rate feed-forward
-        xc[X_DW + i] = (xc[X_DW + i] + cp[C_WFW + i] * (w[i] - xc[X_WPREV + i])) / (
+        xc[X_DW + i] = (xc[X_DW + i] + cp[C_WFW + i] * (x[X_OMEGA + i] - xc[X_WPREV + i])) / (
             1.0 + cp[C_WFW + i] * h
         )
-        xc[X_WPREV + i] = w[i]
-        e_w[i] = w_sp - w[i]
-    alpha0 = cp[C_KPW] * e_w[0] + cp[C_KIW] * xc[X_IW] - cp[C_KDW] * xc[X_DW]
-    alpha1 = cp[C_KPW + 1] * e_w[1] + cp[C_KIW + 1] * xc[X_IW + 1] - cp[C_KDW + 1] * xc[X_DW + 1]
-    alpha2 = cp[C_KPW + 2] * e_w[2] + cp[C_KIW + 2] * xc[X_IW + 2] - cp[C_KDW + 2] * xc[X_DW + 2]
-    inverse_aero(Pc, T, Pc[P_IXX] * alpha0, Pc[P_IYY] * alpha1, Pc[P_IZZ] * alpha2, u_cmd)
+        xc[X_WPREV + i] = x[X_OMEGA + i]
+        work[_W_EW + i] = w_sp - x[X_OMEGA + i]
+    alpha0 = cp[C_KPW] * work[_W_EW] + cp[C_KIW] * xc[X_IW] - cp[C_KDW] * xc[X_DW]
+    alpha1 = (
+        cp[C_KPW + 1] * work[_W_EW + 1]
+        + cp[C_KIW + 1] * xc[X_IW + 1]
+        - cp[C_KDW + 1] * xc[X_DW + 1]
+    )
+    alpha2 = (
+        cp[C_KPW + 2] * work[_W_EW + 2]
+        + cp[C_KIW + 2] * xc[X_IW + 2]
+        - cp[C_KDW + 2] * xc[X_DW + 2]
+    )
+    u_cmd[0], u_cmd[1], u_cmd[2], u_cmd[3] = inverse_aero_s(
+        Pc, T, Pc[P_IXX] * alpha0, Pc[P_IYY] * alpha1, Pc[P_IZZ] * alpha2
+    )
     for i in range(4):
         if not math.isfinite(u_cmd[i]):
             return False
         xc[X_UPREV + i] = u_cmd[i]
     # integrators: conditional integration, then the limits of the integral terms
     aw = cp[C_AW] != 0.0
-    hold_xy = aw and (clip[0] != 0.0 or clip[1] != 0.0 or tilt_limited)
+    hold_xy = aw and (work[_W_SAT] != 0.0 or work[_W_SAT + 1] != 0.0 or tilt_limited)
     # d theta_M / d I_vz has the sign of -S_TM1; d b1s / d I_p of S_L1; and so on
-    hold_z = aw and (vertical_limited or clip[2] * -_sign(Pc[S_TM1]) * e_v[2] > 0.0)
-    hold_w0 = aw and clip[1] * _sign(Pc[S_L1]) * e_w[0] > 0.0
-    hold_w1 = aw and clip[0] * _sign(Pc[S_M1]) * e_w[1] > 0.0
-    hold_w2 = aw and clip[3] * _sign(Pc[S_N2] * Pc[S_TT1]) * e_w[2] > 0.0
+    hold_z = aw and (
+        vertical_limited or work[_W_SAT + 2] * -_sign(Pc[S_TM1]) * work[_W_EV + 2] > 0.0
+    )
+    hold_w0 = aw and work[_W_SAT + 1] * _sign(Pc[S_L1]) * work[_W_EW] > 0.0
+    hold_w1 = aw and work[_W_SAT] * _sign(Pc[S_M1]) * work[_W_EW + 1] > 0.0
+    hold_w2 = aw and work[_W_SAT + 3] * _sign(Pc[S_N2] * Pc[S_TT1]) * work[_W_EW + 2] > 0.0
     for i in range(3):
         if not (hold_z if i == 2 else hold_xy):
-            xc[X_IV + i] += h * e_v[i]
+            xc[X_IV + i] += h * work[_W_EV + i]
         held = hold_w0 if i == 0 else (hold_w1 if i == 1 else hold_w2)
         if not held:
-            xc[X_IW + i] += h * e_w[i]
+            xc[X_IW + i] += h * work[_W_EW + i]
         if aw:
             _bound(xc, X_IV + i, cp[C_LIMV + i], cp[C_KIV + i])
             _bound(xc, X_IW + i, cp[C_LIMW + i], cp[C_KIW + i])

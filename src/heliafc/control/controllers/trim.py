@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from heliafc._jit import jit
+from heliafc._jit import jit_inline
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.feedback_linearization import wrap_angle
 from heliafc.model.layout import P_IXX, P_IYY, P_IZZ, S_L1, S_M1, S_N2, S_TT1, X_OMEGA
@@ -20,7 +20,7 @@ __all__ = ["trim_build", "trim_output"]
 _TRIM_WN, _TRIM_ZETA = 6.0, 0.8
 
 
-@jit
+@jit_inline
 def trim_output(
     x: np.ndarray,
     phi: float,
