@@ -83,10 +83,22 @@ def _dot(cp: np.ndarray, o: int, n: int, z: np.ndarray, oz: int) -> float:
 
 
 @jit_inline
-def _affine_pos(cp: np.ndarray, oa: int, ob: int, n: int, z: np.ndarray, oz: int, d: F7) -> float:
-    """Row i of A z + B d, A (n x n) from ``oa``, B (n x 6) from ``ob`` (offsets of row i),
-    d = Delta1, Delta2 (the first six of ``d``)."""
-    s = _dot(cp, oa, n, z, oz)
+def _dot3(cp: np.ndarray, o: int, n: int, z: np.ndarray, oz: int) -> tuple[float, float, float]:
+    """:func:`_dot` of the three rows of a (3 x n) matrix from ``o``, the three sums
+    interleaved (each in its own order)."""
+    s0 = s1 = s2 = 0.0
+    for j in range(n):
+        zj = z[oz + j]
+        s0 += cp[o + j] * zj
+        s1 += cp[o + n + j] * zj
+        s2 += cp[o + 2 * n + j] * zj
+    return s0, s1, s2
+
+
+@jit_inline
+def _plus_inputs(cp: np.ndarray, ob: int, s: float, d: F7) -> float:
+    """s + B_i d, B_i the row (6) of B from ``ob``, d = Delta1, Delta2 (the first six of
+    ``d``), term by term in order."""
     s += cp[ob] * d[0]
     s += cp[ob + 1] * d[1]
     s += cp[ob + 2] * d[2]
@@ -94,6 +106,40 @@ def _affine_pos(cp: np.ndarray, oa: int, ob: int, n: int, z: np.ndarray, oz: int
     s += cp[ob + 4] * d[4]
     s += cp[ob + 5] * d[5]
     return s
+
+
+@jit_inline
+def _affine_pos(
+    cp: np.ndarray,
+    oa: int,
+    ob: int,
+    n: int,
+    z: np.ndarray,
+    oz: int,
+    d: F7,
+    out: np.ndarray,
+    oo: int,
+) -> None:
+    """out[oo : oo + n] = A z + B d, A (n x n) from ``oa``, B (n x 6) from ``ob`` in ``cp``,
+    z = z[oz : oz + n]. Four rows at a time: their sums interleaved, each in its own order."""
+    i = 0
+    while i + 4 <= n:
+        o = oa + i * n
+        s0 = s1 = s2 = s3 = 0.0
+        for j in range(n):
+            zj = z[oz + j]
+            s0 += cp[o + j] * zj
+            s1 += cp[o + n + j] * zj
+            s2 += cp[o + 2 * n + j] * zj
+            s3 += cp[o + 3 * n + j] * zj
+        out[oo + i] = _plus_inputs(cp, ob + 6 * i, s0, d)
+        out[oo + i + 1] = _plus_inputs(cp, ob + 6 * i + 6, s1, d)
+        out[oo + i + 2] = _plus_inputs(cp, ob + 6 * i + 12, s2, d)
+        out[oo + i + 3] = _plus_inputs(cp, ob + 6 * i + 18, s3, d)
+        i += 4
+    while i < n:
+        out[oo + i] = _plus_inputs(cp, ob + 6 * i, _dot(cp, oa + i * n, n, z, oz), d)
+        i += 1
 
 
 @jit_inline
@@ -284,12 +330,9 @@ def afc_hinf_update(
     sph, cph, cth, tth = trig(phi, theta)
     d = estimate_disturbance_s(Pc, acc, R, sph, cph, cth, x[10], x[11], x[12], xc[0], u_applied)
     zp, zy = 2, 2 + nzp  # offsets of z_pos, z_yaw in xc
-    vt0 = _dot(cp, c_p, nzp, xc, zp)  # v~1 = Cz z
-    vt1 = _dot(cp, c_p + nzp, nzp, xc, zp)
-    vt2 = _dot(cp, c_p + 2 * nzp, nzp, xc, zp)
+    vt0, vt1, vt2 = _dot3(cp, c_p, nzp, xc, zp)  # v~1 = Cz z
     vt3 = _dot(cp, c_y, nzy, xc, zy)  # v~2
-    for i in range(nzp):  # exact ZOH update
-        work[_W_Z + i] = _affine_pos(cp, f_p + i * nzp, g_p + i * 6, nzp, xc, zp, d)
+    _affine_pos(cp, f_p, g_p, nzp, xc, zp, d, work, _W_Z)  # exact ZOH update
     for i in range(nzp):
         xc[zp + i] = work[_W_Z + i]
     for i in range(nzy):
@@ -330,9 +373,7 @@ def hinf_output(
     if afc:
         nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
         _, _, c_p, _, _, _, _, c_y, _, _ = _afc_offsets(nzp, nzy)
-        vt0 = _dot(cp, c_p, nzp, xc, 2)  # v~1
-        vt1 = _dot(cp, c_p + nzp, nzp, xc, 2)
-        vt2 = _dot(cp, c_p + 2 * nzp, nzp, xc, 2)
+        vt0, vt1, vt2 = _dot3(cp, c_p, nzp, xc, 2)  # v~1
         vt3 = _dot(cp, c_y, nzy, xc, 2 + nzp)  # v~2
     sph, cph, cth, tth = trig(phi, theta)
     solved, TMdd, u, _ = fl_law(
@@ -366,8 +407,7 @@ def hinf_prefilter_rhs(
         Pc, acc, R, math.sin(phi), math.cos(phi), math.cos(theta), x[10], x[11], x[12], xc[0],
         u_applied,
     )  # fmt: skip
-    for i in range(nzp):
-        dxc[2 + i] = _affine_pos(cp, a_p + i * nzp, b_p + i * 6, nzp, xc, 2, d)
+    _affine_pos(cp, a_p, b_p, nzp, xc, 2, d, dxc, 2)
     for i in range(nzy):
         s = _dot(cp, a_y + i * nzy, nzy, xc, 2 + nzp)
         s += cp[b_y + i] * d[6]
