@@ -14,8 +14,9 @@ import pytest
 
 from heliafc.control.controllers.hinf import _affine_pos, _dot3
 from heliafc.control.feedback_linearization import solve4, solve4_s
-from heliafc.model.inverse_aero import inverse_aero_s, simplified_loads_s
+from heliafc.model.inverse_aero import inverse_aero_s
 from heliafc.model.layout import pack_params
+from heliafc.model.loads import design_loads4
 from heliafc.params import load_helicopter
 
 
@@ -133,11 +134,11 @@ def test_prefilter_update_is_the_row_by_row_sum_bit_for_bit(n: int) -> None:
         assert vt[i] == s
 
 
-def test_inverse_aero_s_inverts_simplified_loads() -> None:
+def test_inverse_aero_s_inverts_design_loads4() -> None:
     """Eq. (31) undoes Eq. (30) (two separate maps)."""
     P = pack_params(load_helicopter("paper"))
     rng = np.random.default_rng(3)
     for _ in range(20):
         u = rng.uniform(-0.2, 0.2, size=4)
-        back = inverse_aero_s(P, *simplified_loads_s(P, *u))
+        back = inverse_aero_s(P, *design_loads4(P, *u))
         np.testing.assert_allclose(back, u, rtol=1e-9, atol=1e-12)

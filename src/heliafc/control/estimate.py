@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from heliafc._jit import jit, jit_inline
-from heliafc.model.inverse_aero import simplified_loads_s
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
+from heliafc.model.loads import design_loads4
 
 __all__ = ["estimate_disturbance", "estimate_disturbance_s"]
 
@@ -33,7 +33,7 @@ def estimate_disturbance_s(
     the roll, cos of the pitch and the body rates (p, q, r); the same arithmetic."""
     m = P[P_M]
     Ixx, Iyy, Izz = P[P_IXX], P[P_IYY], P[P_IZZ]
-    TMs, Ls, Ms, Ns = simplified_loads_s(P, u_applied[0], u_applied[1], u_applied[2], u_applied[3])
+    TMs, Ls, Ms, Ns = design_loads4(P, u_applied[0], u_applied[1], u_applied[2], u_applied[3])
     dwx = acc[3] - (Ls - (Izz - Iyy) * q * r) / Ixx  # Eq. (62)
     dwy = acc[4] - (Ms - (Ixx - Izz) * r * p) / Iyy
     dwz = acc[5] - (Ns - (Iyy - Ixx) * p * q) / Izz

@@ -1,7 +1,8 @@
-"""Simplified aerodynamics of the design model, Eq. (30), and its inverse, Eq. (31).
+"""Simplified inverse aerodynamics, Eq. (31).
 
-The scalar forms (``*_s``: scalars in, a tuple out, inlined) serve the compiled
-control laws; :func:`inverse_aero` writes the same values into an array.
+:func:`inverse_aero_s` (scalars in, a tuple out, inlined) serves the compiled
+control laws; :func:`inverse_aero` writes the same values into an array. The forward
+map, Eq. (30), is :func:`heliafc.model.loads.design_loads4`.
 """
 
 from __future__ import annotations
@@ -27,22 +28,7 @@ from heliafc.model.layout import (
     S_TT2,
 )
 
-__all__ = ["inverse_aero", "inverse_aero_s", "simplified_loads_s"]
-
-
-@jit_inline
-def simplified_loads_s(
-    P: np.ndarray, a1s: float, b1s: float, thM: float, thT: float
-) -> tuple[float, float, float, float]:
-    """(T_M^s, L^s, M^s, N^s) of Eq. (30) at the inputs (a1s, b1s, theta_M, theta_T)."""
-    TM = P[S_TM1] * thM + P[S_TM2]  # Eq. (30)
-    TT = P[S_TT1] * thT + P[S_TT2]
-    QM = P[S_QM1] * thM + P[S_QM2]
-    QT = P[S_QT1] * thT + P[S_QT2]
-    L = P[S_L1] * b1s + P[S_L2] * QM
-    M = P[S_M1] * a1s + P[S_M2] * TM + P[S_M3] * QT
-    N = P[S_N1] * QM + P[S_N2] * TT
-    return TM, L, M, N
+__all__ = ["inverse_aero", "inverse_aero_s"]
 
 
 @jit_inline

@@ -41,7 +41,7 @@ from heliafc._jit import jit_inline
 from heliafc.control.controllers.hinf import C_K2, fl_law, put_inputs, thrust_update, trig
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.feedback_linearization import error_states_s, wrap_angle
-from heliafc.model.inverse_aero import simplified_loads_s
+from heliafc.model.loads import design_loads4
 
 if TYPE_CHECKING:
     from heliafc.control.controllers.adrc_design import AdrcTuning
@@ -85,8 +85,8 @@ def _applied_correction(
     Pc: np.ndarray, cp: np.ndarray, xc: np.ndarray, u_applied: np.ndarray
 ) -> None:
     """Correct the last prediction for the v the applied inputs gave (Eq. 30, B of Eq. 18)."""
-    la = simplified_loads_s(Pc, u_applied[0], u_applied[1], u_applied[2], u_applied[3])
-    lc = simplified_loads_s(Pc, xc[X_UPREV], xc[X_UPREV + 1], xc[X_UPREV + 2], xc[X_UPREV + 3])
+    la = design_loads4(Pc, u_applied[0], u_applied[1], u_applied[2], u_applied[3])
+    lc = design_loads4(Pc, xc[X_UPREV], xc[X_UPREV + 1], xc[X_UPREV + 2], xc[X_UPREV + 3])
     dL, dM, dN = la[1] - lc[1], la[2] - lc[2], la[3] - lc[3]
     for i in range(3):
         dv = xc[X_BM + i] * dL + xc[X_BM + 3 + i] * dM  # B[i, 1] L + B[i, 2] M (B[i, 3] = 0)
