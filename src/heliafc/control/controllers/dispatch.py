@@ -161,13 +161,13 @@ def _controller_update_typed(
     return _update_impl(_code(ctrl))
 
 
-@overload(controller_output)
+@overload(controller_output, inline="always")
 def _controller_output_typed(
     ctrl, t, x, R, phi, theta, psi, ref, Pc, xc, u_cmd, dxc, work, B, work45
 ):
     return _output_impl(_code(ctrl))
 
 
-@overload(controller_measure)
+@overload(controller_measure, inline="always")
 def _controller_measure_typed(ctrl, t, x, R, phi, theta, acc, Pc, xc, u_applied, dxc, work):
     return _measure_impl(_code(ctrl))
