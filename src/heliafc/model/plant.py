@@ -41,6 +41,7 @@ __all__ = [
     "ROTOR_PRINTED",
     "design_loads",
     "plant_core",
+    "plant_core_at",
     "plant_core_lanes",
     "plant_rhs",
     "rotor_loads",
@@ -185,6 +186,38 @@ def disturbance_tuple(dist: np.ndarray, t: float, work: np.ndarray) -> F9:
 
 
 @jit_inline
+def plant_core_at(
+    P: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    air: Any,
+    x: np.ndarray,
+    u: np.ndarray,
+    dist: np.ndarray,
+    t: float,
+    work: np.ndarray,
+    wx: float,
+    wy: float,
+    wz: float,
+) -> tuple[F9, tuple[float, float, float, float, float, float], F4]:
+    """:func:`plant_core` at the state ``x`` and inputs ``u`` (arrays), with the disturbances
+    of the table ``dist`` at ``t`` (``work``: 9 floats of scratch)."""
+    return plant_core(
+        P,
+        plant_kind,
+        rotor_kind,
+        air,
+        state_tuple(x),
+        (u[0], u[1], u[2], u[3]),
+        flap_trig(u[0], u[1]),
+        disturbance_tuple(dist, t, work),
+        wx,
+        wy,
+        wz,
+    )
+
+
+@jit_inline
 def write_rhs(
     x: np.ndarray,
     Rt: F9,
@@ -240,19 +273,7 @@ def plant_rhs(
     model and the printed / linear rotors the drag only), docs/model.md "Wind".
     The array form of :func:`plant_core`.
     """
-    Rt, a, qd = plant_core(
-        P,
-        plant_kind,
-        rotor_kind,
-        air,
-        state_tuple(x),
-        (u[0], u[1], u[2], u[3]),
-        flap_trig(u[0], u[1]),
-        disturbance_tuple(dist, t, work),
-        wx,
-        wy,
-        wz,
-    )
+    Rt, a, qd = plant_core_at(P, plant_kind, rotor_kind, air, x, u, dist, t, work, wx, wy, wz)
     write_rhs(x, Rt, a, qd, R, xdot, acc)
 
 

@@ -19,7 +19,7 @@ from heliafc.control.feedback_linearization import wrap_angle
 from heliafc.model.air import stage_wind
 from heliafc.model.layout import N_STATE, P_LIM_HI, P_LIM_LO, X_QUAT
 from heliafc.model.loads import flap_trig
-from heliafc.model.plant import disturbance_tuple, plant_core, state_tuple
+from heliafc.model.plant import disturbance_tuple, plant_core, plant_core_at, state_tuple
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.sim.kernel_layout import (
     ATTITUDE_LIMIT,
@@ -316,19 +316,7 @@ def measure_accel(
     step ``k`` (plant right-hand side plus the noise row) into ``acc_meas``; ``R`` of the
     state."""
     wx, wy, wz = stage_wind(air, wind, k, 0.0)
-    Rt, a, _ = plant_core(
-        P,
-        opts[O_PLANT],
-        opts[O_ROTOR],
-        air,
-        state_tuple(X),
-        (u[0], u[1], u[2], u[3]),
-        flap_trig(u[0], u[1]),
-        disturbance_tuple(dist, t, wp),
-        wx,
-        wy,
-        wz,
-    )
+    Rt, a, _ = plant_core_at(P, opts[O_PLANT], opts[O_ROTOR], air, X, u, dist, t, wp, wx, wy, wz)
     for i in range(3):
         for j in range(3):
             R[i, j] = Rt[3 * i + j]

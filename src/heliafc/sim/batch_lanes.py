@@ -205,18 +205,7 @@ def redo_series_lanes(
                 bad = True
         if not bad:
             continue
-        u = (
-            S[B_U * LANES + b],
-            S[(B_U + 1) * LANES + b],
-            S[(B_U + 2) * LANES + b],
-            S[(B_U + 3) * LANES + b],
-        )
-        trig = (
-            S[B_TRIG * LANES + b],
-            S[(B_TRIG + 1) * LANES + b],
-            S[(B_TRIG + 2) * LANES + b],
-            S[(B_TRIG + 3) * LANES + b],
-        )
+        u, trig = _lane_inputs(S, b)
         Rt, a, qd = plant_core(
             PL[b], FULL, ROTOR_BEMT, air, _lane_state(S, b), u, trig, d, 0.0, 0.0, 0.0
         )

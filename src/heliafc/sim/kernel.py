@@ -40,8 +40,7 @@ from heliafc.control.controllers.dispatch import (
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.air import stage_wind
 from heliafc.model.layout import N_STATE, X_QUAT
-from heliafc.model.loads import flap_trig
-from heliafc.model.plant import disturbance_tuple, plant_core, state_tuple, write_rhs
+from heliafc.model.plant import plant_core_at, write_rhs
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.sim.advance import (
     check_angles,
@@ -111,19 +110,7 @@ def _closed_loop_rhs(
     ):
         return False
     saturate_inputs(P, opts[O_SATURATE] != 0, u_cmd, u)
-    Rt, a, qd = plant_core(
-        P,
-        opts[O_PLANT],
-        opts[O_ROTOR],
-        air,
-        state_tuple(X),
-        (u[0], u[1], u[2], u[3]),
-        flap_trig(u[0], u[1]),
-        disturbance_tuple(dist, t, wp),
-        wx,
-        wy,
-        wz,
-    )
+    Rt, a, qd = plant_core_at(P, opts[O_PLANT], opts[O_ROTOR], air, X, u, dist, t, wp, wx, wy, wz)
     write_rhs(X, Rt, a, qd, R, dX, acc)
     for i in range(6):
         acc[i] += noise_row[i]

@@ -74,7 +74,7 @@ def _warm(plan: Plan) -> None:
             (c, dataclasses.replace(cfg, duration=cfg.dt * 10)) for c, cfg in plan.configs
         ),
     )
-    _chunk(short, [0], True)
+    _chunk(short, [0, 1], True)  # two runs: a batch of one would take the per-run path
     _chunk(short, [0], False)
 
 
