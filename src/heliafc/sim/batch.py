@@ -181,7 +181,7 @@ def vectorization_report() -> dict[str, Any]:
     from heliafc.model.air import STILL
 
     # an uncached compilation of the same function, whose assembly numba keeps
-    fresh: Any = njit(error_model="numpy")(lanes_full_bemt.py_func)
+    fresh: Any = njit(error_model="numpy")(getattr(lanes_full_bemt, "py_func", lanes_full_bemt))
     fresh(np.zeros(N_ROWS * LANES), STILL, (0.0,) * 9)
     asm = "\n".join(fresh.inspect_asm().values())
     packed, scalar = len(_PACKED.findall(asm)), len(_SCALAR.findall(asm))
