@@ -54,7 +54,7 @@ F4 = tuple[float, float, float, float]
 F3 = tuple[float, float, float]
 
 
-@jit_inline
+@jit
 def wrap_angle(a: float) -> float:
     """Angle wrapped to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
@@ -155,7 +155,7 @@ def fl_terms(
     B[3, 3] = f[14]
 
 
-@jit_inline
+@jit
 def _pivot4(a: F5, b: F5, c: F5, d: F5) -> tuple[float, F5, F5, F5, F5]:
     """|pivot| and the rows with the first swapped for the one of the largest |first
     entry| (the first such row on ties)."""
@@ -175,7 +175,7 @@ def _pivot4(a: F5, b: F5, c: F5, d: F5) -> tuple[float, F5, F5, F5, F5]:
     return best, a, b, c, d
 
 
-@jit_inline
+@jit
 def _pivot3(a: F4, b: F4, c: F4) -> tuple[float, F4, F4, F4]:
     """:func:`_pivot4` on three rows."""
     piv, best = 0, abs(a[0])
@@ -190,7 +190,7 @@ def _pivot3(a: F4, b: F4, c: F4) -> tuple[float, F4, F4, F4]:
     return best, a, b, c
 
 
-@jit_inline
+@jit
 def _pivot2(a: F3, b: F3) -> tuple[float, F3, F3]:
     """:func:`_pivot4` on two rows."""
     if abs(b[0]) > abs(a[0]):
@@ -198,7 +198,7 @@ def _pivot2(a: F3, b: F3) -> tuple[float, F3, F3]:
     return abs(a[0]), a, b
 
 
-@jit_inline
+@jit
 def _eliminate5(r: F5, k: F5) -> F4:
     """Row ``r`` minus f times the pivot row ``k``, f = r[0] / k[0], without its first
     entry (which is not used again)."""
@@ -206,21 +206,21 @@ def _eliminate5(r: F5, k: F5) -> F4:
     return r[1] - f * k[1], r[2] - f * k[2], r[3] - f * k[3], r[4] - f * k[4]
 
 
-@jit_inline
+@jit
 def _eliminate4(r: F4, k: F4) -> F3:
     """:func:`_eliminate5` on rows of four."""
     f = r[0] / k[0]
     return r[1] - f * k[1], r[2] - f * k[2], r[3] - f * k[3]
 
 
-@jit_inline
+@jit
 def _eliminate3(r: F3, k: F3) -> tuple[float, float]:
     """:func:`_eliminate5` on rows of three."""
     f = r[0] / k[0]
     return r[1] - f * k[1], r[2] - f * k[2]
 
 
-@jit_inline
+@jit
 def solve4_s(
     b00: float,
     b01: float,

@@ -78,7 +78,7 @@ ROTOR_BEMT, ROTOR_PRINTED, ROTOR_LINEAR = 0, 1, 2
 Wrench = tuple[float, float, float, float, float, float]
 
 
-@jit_inline
+@jit
 def flap_trig(a1s: float, b1s: float) -> tuple[float, float, float, float]:
     """(sin a1s, cos a1s, sin b1s, cos b1s) of the flapping inputs, for :func:`wrench`."""
     return math.sin(a1s), math.cos(a1s), math.sin(b1s), math.cos(b1s)

@@ -73,7 +73,7 @@ def state_tuple(x: np.ndarray) -> tuple[float, ...]:
     )
 
 
-@jit_inline
+@jit
 def _rotation(q0: float, q1: float, q2: float, q3: float) -> F9:
     """Eq. (1): R (body -> NED) of the unit quaternion, row by row."""
     return (
@@ -89,7 +89,7 @@ def _rotation(q0: float, q1: float, q2: float, q3: float) -> F9:
     )
 
 
-@jit_inline
+@jit
 def _body_vyz(Rt: F9, vx: float, vy: float, vz: float) -> tuple[float, float]:
     """The y and z body components R^T v of the NED velocity (vx, vy, vz)."""
     return Rt[1] * vx + Rt[4] * vy + Rt[7] * vz, Rt[2] * vx + Rt[5] * vy + Rt[8] * vz

@@ -56,13 +56,13 @@ _X_SERIES = 0.25
 _N_SERIES = 60
 
 
-@jit_inline
+@jit
 def _pint(k: int, R1: float, R0: float) -> float:
     """Int_{R0}^{R1} r^k dr."""
     return (R1 ** (k + 1) - R0 ** (k + 1)) / (k + 1)
 
 
-@jit_inline
+@jit
 def _g1(r: float, m5: float, beta: float) -> float:
     """Antiderivative of r sqrt(m5 + beta r); 0 where the radicand is <= 0. Eq. (7)."""
     q = m5 + beta * r
@@ -71,7 +71,7 @@ def _g1(r: float, m5: float, beta: float) -> float:
     return 2.0 * (3.0 * beta * r - 2.0 * m5) * q * math.sqrt(q) / (15.0 * beta * beta)  # Eq. (7)
 
 
-@jit_inline
+@jit
 def _g2(r: float, m5: float, beta: float) -> float:
     """Antiderivative of r^2 sqrt(m5 + beta r) (the n8 term of Eq. (8))."""
     q = m5 + beta * r
@@ -81,7 +81,7 @@ def _g2(r: float, m5: float, beta: float) -> float:
     return 2.0 * poly * q * math.sqrt(q) / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
 
 
-@jit_inline
+@jit
 def _series_needed(m5: float, beta: float, R1: float) -> bool:
     """Whether :func:`_deviation_integrals` takes the series: ``|beta| R1 <= 0.25 m5``."""
     return m5 > 0.0 and abs(beta) * R1 <= _X_SERIES * m5
@@ -119,7 +119,7 @@ def _deviation_series(
     return s0 * s11, s0 * s12, s0 * s0 * s21, s0 * s0 * s0 * s31
 
 
-@jit_inline
+@jit
 def _deviation_closed(
     m5: float, beta: float, R1: float, R0: float, s0: float
 ) -> tuple[float, float, float, float]:
@@ -153,7 +153,7 @@ def _deviation_integrals(
     return _deviation_closed(m5, beta, R1, R0, s0)
 
 
-@jit_inline
+@jit
 def _deviation_lanes(
     m5: float, beta: float, R1: float, R0: float
 ) -> tuple[float, float, float, float]:

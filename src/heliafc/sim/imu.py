@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from heliafc._jit import jit_inline
+from heliafc._jit import jit, jit_inline
 from heliafc.model.layout import P_G, X_OMEGA
 from heliafc.sim.devices_layout import (
     D_BIAS,
@@ -111,7 +111,7 @@ class ImuSpec:
     gyro_noise: float = 0.0
 
 
-@jit_inline
+@jit
 def _cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> tuple:
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 

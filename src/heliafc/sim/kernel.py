@@ -1,4 +1,5 @@
-"""The compiled closed loop: one call of :func:`run_kernel` simulates one run.
+"""The compiled closed loop: one call of :func:`run_kernel` (sampled) or
+:func:`run_continuous` simulates one run.
 
 Its inputs are grouped flat arrays with named layouts
 (:mod:`heliafc.sim.kernel_layout`, built by :func:`heliafc.sim.simulate.simulate`):
@@ -6,7 +7,8 @@ Its inputs are grouped flat arrays with named layouts
 - ``P``, ``Pc``: parameter vectors of the plant (truth) and of the model the
   controller believes (:mod:`heliafc.model.layout`);
 - ``opts`` (int64): plant and rotor model, controller code, saturation,
-  continuous mode, step counts, recording stride (``O_*``);
+  continuous mode (the caller then calls :func:`run_continuous`), step counts,
+  recording stride (``O_*``);
 - the reference (``ref0``: the set-point, or with waypoints a table that also
   holds their trajectory, :mod:`heliafc.sim.waypoints`; ``ref_sines``), disturbance ``dist`` and
   measurement noise ``noise`` tables;
@@ -55,7 +57,6 @@ from heliafc.sim.advance import (
     saturate_inputs,
 )
 from heliafc.sim.kernel_layout import (
-    O_CONTINUOUS,
     O_PLANT,
     O_RECORD,
     O_ROTOR,
@@ -119,7 +120,7 @@ def _closed_loop_rhs(
 
 
 @jit
-def _run_continuous(
+def run_continuous(
     P: np.ndarray,
     Pc: np.ndarray,
     opts: np.ndarray,
@@ -267,33 +268,16 @@ def run_kernel(
     out: np.ndarray,
     metrics: np.ndarray,
 ) -> tuple[int, float, int]:
-    """Simulate one closed-loop run; returns (status, time of the end, rows recorded).
+    """Simulate one sampled closed-loop run; returns (status, time of the end, rows
+    recorded).
 
-    Sampled mode: every ``opts[O_SPS]`` RK4 steps the controller measures the
+    Every ``opts[O_SPS]`` RK4 steps the controller measures the
     accelerations (plant right-hand side at the held inputs plus the sample's
     noise row), updates its state and sets new inputs, held until the next
-    sample (:func:`heliafc.sim.advance.rk4_held` per step). Continuous mode:
-    :func:`_run_continuous`.
+    sample (:func:`heliafc.sim.advance.rk4_held` per step). A continuous run calls
+    :func:`run_continuous` instead (chosen by the caller, so that a sampled-only controller
+    never compiles the continuous loop).
     """
-    if opts[O_CONTINUOUS] != 0:
-        return _run_continuous(
-            P,
-            Pc,
-            opts,
-            dt,
-            x0,
-            u0,
-            ref0,
-            ref_sines,
-            dist,
-            air,
-            wind,
-            noise,
-            ctrl,
-            xc0,
-            out,
-            metrics,
-        )
     saturate = opts[O_SATURATE] != 0
     n_steps, sps = opts[O_STEPS], opts[O_SPS]
     X = x0.copy()

@@ -10,7 +10,7 @@ from heliafc.params import Helicopter
 from heliafc.sim import kernel_layout as L
 from heliafc.sim.config import SimConfig
 from heliafc.sim.devices_loop import run_devices
-from heliafc.sim.kernel import run_kernel
+from heliafc.sim.kernel import run_continuous, run_kernel
 from heliafc.sim.python_controller import simulate_python
 from heliafc.sim.result import Result, make_result
 from heliafc.sim.run_inputs import MAX_RECORDED_ROWS, MAX_STEPS, RunInputs, steps
@@ -94,10 +94,14 @@ def run_prepared(config: SimConfig, run: RunInputs, data: ControllerData) -> Res
         run.metrics,
     )
     # numba dispatchers, typed by their Python signatures; the devices loop only when a
-    # run has servos, first-order flapping or an IMU (chosen once per run)
+    # run has servos, first-order flapping or an IMU, the continuous loop only for a
+    # continuous run (chosen once per run, so neither is compiled for runs without them)
     if run.devices:
         devices: Any = run_devices
         status, t_end, n_done = devices(*args, run.dev, run.dev_noise)
+    elif run.continuous:
+        continuous: Any = run_continuous
+        status, t_end, n_done = continuous(*args)
     else:
         kernel: Any = run_kernel
         status, t_end, n_done = kernel(*args)

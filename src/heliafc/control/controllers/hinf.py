@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from heliafc._jit import jit_inline
+from heliafc._jit import jit, jit_inline
 from heliafc.control.estimate import estimate_disturbance_s
 from heliafc.control.feedback_linearization import error_states_s, fl_terms_s, solve4_s
 from heliafc.model.inverse_aero import inverse_aero_s
@@ -142,7 +142,7 @@ def _affine_pos(
         i += 1
 
 
-@jit_inline
+@jit
 def trig(phi: float, theta: float) -> F4:
     """(sin phi, cos phi, cos theta, tan theta), each computed once per sample."""
     return math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta)

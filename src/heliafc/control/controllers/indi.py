@@ -128,7 +128,7 @@ def sync_filter(
     xc[X_PRIMED] = 1.0
 
 
-@jit_inline
+@jit
 def _thrust_vector_jacobian_s(
     sph: float, cph: float, sth: float, cth: float, sps: float, cps: float, T: float, m: float
 ) -> tuple[float, float, float, float, float, float, float, float, float]:
@@ -176,7 +176,7 @@ def thrust_vector_jacobian(
     G[3, 3] = 1.0
 
 
-@jit_inline
+@jit
 def _euler_to_body_accel_s(
     sph: float,
     cph: float,

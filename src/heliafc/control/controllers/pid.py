@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from heliafc._jit import jit_inline
+from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.model.inverse_aero import inverse_aero_s
 from heliafc.model.layout import (
@@ -81,12 +81,12 @@ MIN_VERTICAL = 0.1
 _W_EV, _W_EW, _W_F, _W_RD, _W_SAT = 0, 3, 6, 9, 18
 
 
-@jit_inline
+@jit
 def _sign(x: float) -> float:
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
 
-@jit_inline
+@jit
 def _sqrt_controller(e: float, k: float, a: float) -> float:
     """Velocity set-point for the error ``e`` (ArduPilot's ``sqrt_controller``): ``k e``
     while ``|e| <= a / k^2``, beyond it ``sqrt(2 a (|e| - a / (2 k^2)))`` with the sign of

@@ -213,7 +213,9 @@ def sampled_stage(ctx: Context) -> dict[str, Any]:
         add("python_control", "compiled", tol, basis, Hpc, X[:, -1], wall, loop.n_rhs)
 
     progress("sampled, plain-Python blocks (subprocess)")
-    plain_rows = [[w, "RK45", tol] for w in ("solve_ivp", "python_control") for tol, _ in settings]
+    plain_rows: list[tuple[str, str, float]] = [
+        (w, "RK45", tol) for w in ("solve_ivp", "python_control") for tol, _ in settings
+    ]
     spec = json.dumps({"T": Hp, "rows": plain_rows})
     code = (
         "from heliafc.experiments.bench.sampled import sampled_plain_probe; "
