@@ -316,11 +316,11 @@ def test_compiled_equals_plain_python():
 @pytest.mark.parametrize("rotor", ["main", "tail"])
 @pytest.mark.parametrize("x", [-0.25, -0.1, -1e-3, 1e-3, 0.1, 0.25])
 def test_deviation_integrals_series_either_sign_against_quadrature(rotor: str, x: float) -> None:
-    """The series of ``_deviation_integrals`` (used by the printed model for theta < 0
+    """The series of ``deviation_integrals`` (used by the printed model for theta < 0
     too) against direct quadrature of r^j D^n, D = sqrt(m5 + beta r) - sqrt(m5)."""
     from scipy.integrate import quad
 
-    from heliafc.model.rotor import _deviation_integrals
+    from heliafc.model.rotor_moments import deviation_integrals
 
     r = ROTORS[rotor]
     m5 = (0.5 * r.a * r.b * r.c * r.Omega) ** 2
@@ -334,7 +334,7 @@ def test_deviation_integrals_series_either_sign_against_quadrature(rotor: str, x
 
         return quad(f, r.R0, r.R1, epsabs=0.0, epsrel=1e-13)[0]
 
-    got = _deviation_integrals(m5, beta, r.R1, r.R0)
+    got = deviation_integrals(m5, beta, r.R1, r.R0)
     want = (moment(1, 1), moment(2, 1), moment(1, 2), moment(1, 3))
     for g, w in zip(got, want, strict=True):
         assert g == pytest.approx(w, rel=1e-11, abs=0.0)
@@ -342,7 +342,7 @@ def test_deviation_integrals_series_either_sign_against_quadrature(rotor: str, x
 
 #: (theta, Vc, T) of the printed model, main rotor, small negative pitch (the series
 #: branch, |x| from 0.013 to 0.22), computed with the explicit negative-beta loop
-#: that `_printed_thrust` had before it called `_deviation_integrals`.
+#: that `_printed_thrust` had before it called `deviation_integrals`.
 PRINTED_NEGATIVE_REFERENCE = [
     (-0.0001, 0.0, 39.74132775039513),
     (-0.0005, 0.0, 39.03329081443341),

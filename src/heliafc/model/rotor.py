@@ -33,6 +33,13 @@ import math
 from typing import TYPE_CHECKING
 
 from heliafc._jit import jit, jit_inline
+from heliafc.model.rotor_moments import (
+    deviation_integrals,
+    deviation_lanes,
+    g1,
+    pint,
+    series_needed,
+)
 
 if TYPE_CHECKING:
     from heliafc.params import Rotor
@@ -51,120 +58,6 @@ BEMT: int = 0
 PRINTED: int = 1
 
 _PI = math.pi
-# Series are used for |x| = |m2 theta R1 / m5| <= _X_SERIES; 0.25**27 < 1e-16.
-_X_SERIES = 0.25
-_N_SERIES = 60
-
-
-@jit
-def _pint(k: int, R1: float, R0: float) -> float:
-    """Int_{R0}^{R1} r^k dr."""
-    return (R1 ** (k + 1) - R0 ** (k + 1)) / (k + 1)
-
-
-@jit
-def _g1(r: float, m5: float, beta: float) -> float:
-    """Antiderivative of r sqrt(m5 + beta r); 0 where the radicand is <= 0. Eq. (7)."""
-    q = m5 + beta * r
-    if q <= 0.0:
-        return 0.0
-    return 2.0 * (3.0 * beta * r - 2.0 * m5) * q * math.sqrt(q) / (15.0 * beta * beta)  # Eq. (7)
-
-
-@jit
-def _g2(r: float, m5: float, beta: float) -> float:
-    """Antiderivative of r^2 sqrt(m5 + beta r) (the n8 term of Eq. (8))."""
-    q = m5 + beta * r
-    if q <= 0.0:
-        return 0.0
-    poly = 15.0 * beta * beta * r * r - 12.0 * m5 * beta * r + 8.0 * m5 * m5
-    return 2.0 * poly * q * math.sqrt(q) / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
-
-
-@jit
-def _series_needed(m5: float, beta: float, R1: float) -> bool:
-    """Whether :func:`_deviation_integrals` takes the series: ``|beta| R1 <= 0.25 m5``."""
-    return m5 > 0.0 and abs(beta) * R1 <= _X_SERIES * m5
-
-
-@jit
-def _deviation_series(
-    m5: float, beta: float, R1: float, R0: float, s0: float
-) -> tuple[float, float, float, float]:
-    """The moments of :func:`_deviation_integrals` by the binomial series; s0 = sqrt(m5)."""
-    z = beta / m5
-    c1 = 1.0  # binom(1/2, k)
-    c32 = 1.0  # binom(3/2, k)
-    t1 = R1 * R1  # z^k R1^(k+2), starts at k = 0
-    t0 = R0 * R0
-    s11 = 0.0
-    s12 = 0.0
-    s21 = 0.0
-    s31 = 0.0
-    for k in range(1, _N_SERIES):
-        c1 *= (1.5 - k) / k
-        c32 *= (2.5 - k) / k
-        t1 *= z * R1
-        t0 *= z * R0
-        p1 = (t1 - t0) / (k + 2)  # z^k Int r^(k+1) dr
-        p2 = (t1 * R1 - t0 * R0) / (k + 3)  # z^k Int r^(k+2) dr
-        s11 += c1 * p1
-        s12 += c1 * p2
-        if k >= 2:
-            s21 += -2.0 * c1 * p1
-        if k >= 3:
-            s31 += (c32 + 3.0 * c1) * p1
-        if abs(t1) < 1e-18 * R1 * R1:
-            break
-    return s0 * s11, s0 * s12, s0 * s0 * s21, s0 * s0 * s0 * s31
-
-
-@jit
-def _deviation_closed(
-    m5: float, beta: float, R1: float, R0: float, s0: float
-) -> tuple[float, float, float, float]:
-    """The moments of :func:`_deviation_integrals` by the antiderivatives (beta > 0)."""
-    m11 = _g1(R1, m5, beta) - _g1(R0, m5, beta) - s0 * _pint(1, R1, R0)
-    m12 = _g2(R1, m5, beta) - _g2(R0, m5, beta) - s0 * _pint(2, R1, R0)
-    p2 = _pint(2, R1, R0)
-    m21 = beta * p2 - 2.0 * s0 * m11
-    m31 = beta * m12 - 2.0 * s0 * beta * p2 + 4.0 * s0 * s0 * m11
-    return m11, m12, m21, m31
-
-
-@jit
-def _deviation_integrals(
-    m5: float, beta: float, R1: float, R0: float
-) -> tuple[float, float, float, float]:
-    """Moments of D(r) = sqrt(m5 + beta r) - sqrt(m5), for beta >= 0 or |beta| R1 <= 0.25 m5.
-
-    Returns ``(M1_1, M1_2, M2_1, M3_1)`` with ``Mn_j = Int_{R0}^{R1} r^j D^n dr``.
-    For ``|x| = |beta| R1 / m5 <= 0.25`` by the binomial series of
-    ``(sqrt(1 + y) - 1)^n`` (no cancellation, exact as ``beta -> 0``; it
-    converges for negative ``y`` too), otherwise (``beta > 0`` only) by the
-    antiderivatives of Eq. (7)-(8) and the identities
-    ``D^2 = beta r - 2 s0 D``, ``D^3 = beta r D - 2 s0 beta r + 4 s0^2 D``.
-    """
-    if beta == 0.0:
-        return 0.0, 0.0, 0.0, 0.0
-    s0 = math.sqrt(m5)
-    if _series_needed(m5, beta, R1):
-        return _deviation_series(m5, beta, R1, R0, s0)
-    return _deviation_closed(m5, beta, R1, R0, s0)
-
-
-@jit
-def _deviation_lanes(
-    m5: float, beta: float, R1: float, R0: float
-) -> tuple[float, float, float, float]:
-    """:func:`_deviation_integrals` where it takes the antiderivatives, NaN where it would
-    not (beta = 0 or the series): branch-free, for loops vectorized across runs, which
-    recompute the NaN cases with :func:`_deviation_integrals`."""
-    s0 = math.sqrt(m5)
-    m11, m12, m21, m31 = _deviation_closed(m5, beta, R1, R0, s0)
-    if beta == 0.0 or _series_needed(m5, beta, R1):
-        return math.nan, math.nan, math.nan, math.nan
-    return m11, m12, m21, m31
 
 
 @jit_inline
@@ -182,17 +75,17 @@ def _bemt_nonneg(
     lanes: bool,
 ) -> tuple[float, float]:
     """BEMT thrust and torque for theta >= 0 (the u >= 0 root of the quadratic); with
-    ``lanes`` NaN where the moments need the series (:func:`_deviation_lanes`)."""
+    ``lanes`` NaN where the moments need the series (:func:`deviation_lanes`)."""
     A = 0.5 * a * b * c * Omega  # (Omega/2) a b c; m1 = A + 4 pi Vc, Eq. (9)
     s0 = abs(A - 4.0 * _PI * vc)  # sqrt(m5), m5 = m1^2 - Vc m2 / Omega = (A - 4 pi Vc)^2
     m5 = s0 * s0
     beta = 16.0 * _PI * Omega * A * theta  # m4 = m2 theta, m2 = 8 pi Omega^2 a b c, Eq. (9)
     u0 = max(0.0, vc - A / (4.0 * _PI))  # inflow at theta = 0, exactly
     if lanes:
-        m11, _m12, m21, m31 = _deviation_lanes(m5, beta, R1, R0)
+        m11, _m12, m21, m31 = deviation_lanes(m5, beta, R1, R0)
     else:
-        m11, _m12, m21, m31 = _deviation_integrals(m5, beta, R1, R0)
-    p1 = _pint(1, R1, R0)
+        m11, _m12, m21, m31 = deviation_integrals(m5, beta, R1, R0)
+    p1 = pint(1, R1, R0)
     ksa = s0 - A
     # w = Omega r theta - u = (D^2 + 2 (s0 - A) D) / (16 pi A) - u0, u = u0 + D / (8 pi)
     int_rw = (m21 + 2.0 * ksa * m11) / (16.0 * _PI * A) - u0 * p1
@@ -206,7 +99,7 @@ def _bemt_nonneg(
     )
     n1 = 0.5 * rho * Omega * Omega * b * c  # Eq. (10)
     # Q = n1 [(a/Omega^2) Int r w u dr + cd (R1^4 - R0^4)/4]; n1 a / Omega^2 = rho A / Omega
-    Q = rho * A / Omega * int_rwu + n1 * cd * _pint(3, R1, R0)  # Eq. (8)
+    Q = rho * A / Omega * int_rwu + n1 * cd * pint(3, R1, R0)  # Eq. (8)
     return T, Q
 
 
@@ -224,7 +117,7 @@ def bemt_lanes(
     cd: float,
 ) -> tuple[float, float]:
     """:func:`rotor_thrust_torque` of ``BEMT`` for loops vectorized across runs: the closed
-    form only, NaN where it needs its series (:func:`_deviation_lanes`; the caller
+    form only, NaN where it needs its series (:func:`deviation_lanes`; the caller
     recomputes those with :func:`rotor_thrust_torque`)."""
     sgn = 1.0 if theta >= 0.0 else -1.0
     T, Q = _bemt_nonneg(sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, True)
@@ -252,22 +145,22 @@ def _printed_thrust(
     m6 = (m1 / (8.0 * _PI) - vc) / Omega  # Eq. (9)
     beta = 16.0 * _PI * Omega * A * theta  # m2 theta
     # Int r sqrt(max(0, m5 + beta r)) dr over [R0, R1]
-    if m5 > 0.0 and abs(beta) * R1 <= _X_SERIES * m5:
-        m11 = _deviation_integrals(m5, beta, R1, R0)[0]  # the series, either sign of beta
-        int_rs = s0 * _pint(1, R1, R0) + m11
+    if series_needed(m5, beta, R1):
+        m11 = deviation_integrals(m5, beta, R1, R0)[0]  # the series, either sign of beta
+        int_rs = s0 * pint(1, R1, R0) + m11
     elif beta > 0.0:
-        int_rs = _g1(R1, m5, beta) - _g1(R0, m5, beta)
+        int_rs = g1(R1, m5, beta) - g1(R0, m5, beta)
     elif beta < 0.0:
-        rstar = m5 / (-beta)  # radicand vanishes at r*; _g1 is 0 there
+        rstar = m5 / (-beta)  # radicand vanishes at r*; g1 is 0 there
         if rstar <= R0:
             int_rs = 0.0
         else:
-            int_rs = _g1(min(R1, rstar), m5, beta) - _g1(R0, m5, beta)
+            int_rs = g1(min(R1, rstar), m5, beta) - g1(R0, m5, beta)
     else:
-        int_rs = s0 * _pint(1, R1, R0)
+        int_rs = s0 * pint(1, R1, R0)
     T = (
-        m3 * theta * _pint(2, R1, R0)
-        + m3 * m6 * _pint(1, R1, R0)
+        m3 * theta * pint(2, R1, R0)
+        + m3 * m6 * pint(1, R1, R0)
         - m3 / (8.0 * _PI * Omega * Omega) * int_rs  # Eq. (7), factor as printed
     )
     return T

@@ -7,7 +7,8 @@ the dynamic extension (14), then the AFC prefilter states (empty for ``hinf``).
 Parameters ``cp``: [n_p, n_y, K1 (3 x 12, row-major), K2 (1 x 2), then for
 ``afc_hinf`` the prefilter systems z' = Az z + Bz Delta, v~ = Cz z and their
 exact zero-order-hold discretizations (Phi, Gamma) over one sample period,
-position then yaw: Az, Bz, Cz, Phi, Gamma], matrices row-major.
+position then yaw: Az, Bz, Cz, Phi, Gamma], matrices row-major (their arithmetic:
+:mod:`heliafc.control.controllers.afc_prefilter`).
 
 References
 ----------
@@ -21,6 +22,7 @@ import math
 import numpy as np
 
 from heliafc._jit import jit, jit_inline
+from heliafc.control.controllers.afc_prefilter import afc_offsets, affine_rows, dot, dot3
 from heliafc.control.estimate import estimate_disturbance_s
 from heliafc.control.feedback_linearization import error_states_s, fl_terms_s, solve4_s
 from heliafc.model.inverse_aero import inverse_aero_s
@@ -39,7 +41,6 @@ __all__ = [
 ]
 
 F4 = tuple[float, float, float, float]
-F7 = tuple[float, float, float, float, float, float, float]
 F8 = tuple[float, float, float, float, float, float, float, float]
 F14 = tuple[
     float, float, float, float, float, float, float, float, float, float, float, float, float, float
@@ -54,92 +55,6 @@ _MIN_COS_PITCH = math.cos(math.radians(85.0))
 C_NZP, C_NZY, C_K1, C_K2, C_AFC = 0, 1, 2, 38, 40
 # Scratch ``work`` offset of the prefilter update (up to 64 floats).
 _W_Z = 15
-
-
-@jit_inline
-def _afc_offsets(nzp: int, nzy: int) -> tuple[int, int, int, int, int, int, int, int, int, int]:
-    """Offsets of Az, Bz, Cz, Phi, Gamma (position), then the same (yaw), in ``cp``."""
-    o = C_AFC
-    a_p = o
-    b_p = a_p + nzp * nzp
-    c_p = b_p + nzp * 6
-    f_p = c_p + 3 * nzp
-    g_p = f_p + nzp * nzp
-    a_y = g_p + nzp * 6
-    b_y = a_y + nzy * nzy
-    c_y = b_y + nzy
-    f_y = c_y + nzy
-    g_y = f_y + nzy * nzy
-    return a_p, b_p, c_p, f_p, g_p, a_y, b_y, c_y, f_y, g_y
-
-
-@jit_inline
-def _dot(cp: np.ndarray, o: int, n: int, z: np.ndarray, oz: int) -> float:
-    """sum_j cp[o + j] z[oz + j], j < n, from 0."""
-    s = 0.0
-    for j in range(n):
-        s += cp[o + j] * z[oz + j]
-    return s
-
-
-@jit_inline
-def _dot3(cp: np.ndarray, o: int, n: int, z: np.ndarray, oz: int) -> tuple[float, float, float]:
-    """:func:`_dot` of the three rows of a (3 x n) matrix from ``o``, the three sums
-    interleaved (each in its own order)."""
-    s0 = s1 = s2 = 0.0
-    for j in range(n):
-        zj = z[oz + j]
-        s0 += cp[o + j] * zj
-        s1 += cp[o + n + j] * zj
-        s2 += cp[o + 2 * n + j] * zj
-    return s0, s1, s2
-
-
-@jit_inline
-def _plus_inputs(cp: np.ndarray, ob: int, s: float, d: F7) -> float:
-    """s + B_i d, B_i the row (6) of B from ``ob``, d = Delta1, Delta2 (the first six of
-    ``d``), term by term in order."""
-    s += cp[ob] * d[0]
-    s += cp[ob + 1] * d[1]
-    s += cp[ob + 2] * d[2]
-    s += cp[ob + 3] * d[3]
-    s += cp[ob + 4] * d[4]
-    s += cp[ob + 5] * d[5]
-    return s
-
-
-@jit_inline
-def _affine_pos(
-    cp: np.ndarray,
-    oa: int,
-    ob: int,
-    n: int,
-    z: np.ndarray,
-    oz: int,
-    d: F7,
-    out: np.ndarray,
-    oo: int,
-) -> None:
-    """out[oo : oo + n] = A z + B d, A (n x n) from ``oa``, B (n x 6) from ``ob`` in ``cp``,
-    z = z[oz : oz + n]. Four rows at a time: their sums interleaved, each in its own order."""
-    i = 0
-    while i + 4 <= n:
-        o = oa + i * n
-        s0 = s1 = s2 = s3 = 0.0
-        for j in range(n):
-            zj = z[oz + j]
-            s0 += cp[o + j] * zj
-            s1 += cp[o + n + j] * zj
-            s2 += cp[o + 2 * n + j] * zj
-            s3 += cp[o + 3 * n + j] * zj
-        out[oo + i] = _plus_inputs(cp, ob + 6 * i, s0, d)
-        out[oo + i + 1] = _plus_inputs(cp, ob + 6 * i + 6, s1, d)
-        out[oo + i + 2] = _plus_inputs(cp, ob + 6 * i + 12, s2, d)
-        out[oo + i + 3] = _plus_inputs(cp, ob + 6 * i + 18, s3, d)
-        i += 4
-    while i < n:
-        out[oo + i] = _plus_inputs(cp, ob + 6 * i, _dot(cp, oa + i * n, n, z, oz), d)
-        i += 1
 
 
 @jit
@@ -326,17 +241,17 @@ def afc_hinf_update(
     prefilters, then Eq. (19) with v = K x + v~.
     """
     nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
-    _, _, c_p, f_p, g_p, _, _, c_y, f_y, g_y = _afc_offsets(nzp, nzy)
+    _, _, c_p, f_p, g_p, _, _, c_y, f_y, g_y = afc_offsets(C_AFC, nzp, nzy)
     sph, cph, cth, tth = trig(phi, theta)
     d = estimate_disturbance_s(Pc, acc, R, sph, cph, cth, x[10], x[11], x[12], xc[0], u_applied)
     zp, zy = 2, 2 + nzp  # offsets of z_pos, z_yaw in xc
-    vt0, vt1, vt2 = _dot3(cp, c_p, nzp, xc, zp)  # v~1 = Cz z
-    vt3 = _dot(cp, c_y, nzy, xc, zy)  # v~2
-    _affine_pos(cp, f_p, g_p, nzp, xc, zp, d, work, _W_Z)  # exact ZOH update
+    vt0, vt1, vt2 = dot3(cp, c_p, nzp, xc, zp)  # v~1 = Cz z
+    vt3 = dot(cp, c_y, nzy, xc, zy)  # v~2
+    affine_rows(cp, f_p, g_p, nzp, xc, zp, d, work, _W_Z)  # exact ZOH update
     for i in range(nzp):
         xc[zp + i] = work[_W_Z + i]
     for i in range(nzy):
-        s = _dot(cp, f_y + i * nzy, nzy, xc, zy)
+        s = dot(cp, f_y + i * nzy, nzy, xc, zy)
         s += cp[g_y + i] * d[6]
         work[_W_Z + i] = s
     for i in range(nzy):
@@ -372,9 +287,9 @@ def hinf_output(
     vt0 = vt1 = vt2 = vt3 = 0.0
     if afc:
         nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
-        _, _, c_p, _, _, _, _, c_y, _, _ = _afc_offsets(nzp, nzy)
-        vt0, vt1, vt2 = _dot3(cp, c_p, nzp, xc, 2)  # v~1
-        vt3 = _dot(cp, c_y, nzy, xc, 2 + nzp)  # v~2
+        _, _, c_p, _, _, _, _, c_y, _, _ = afc_offsets(C_AFC, nzp, nzy)
+        vt0, vt1, vt2 = dot3(cp, c_p, nzp, xc, 2)  # v~1
+        vt3 = dot(cp, c_y, nzy, xc, 2 + nzp)  # v~2
     sph, cph, cth, tth = trig(phi, theta)
     solved, TMdd, u, _ = fl_law(
         Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
@@ -402,13 +317,13 @@ def hinf_prefilter_rhs(
 ) -> None:
     """Continuous form, measurement part of ``afc_hinf``: z' = Az z + Bz Delta, Eq. (63)."""
     nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
-    a_p, b_p, _, _, _, a_y, b_y, _, _, _ = _afc_offsets(nzp, nzy)
+    a_p, b_p, _, _, _, a_y, b_y, _, _, _ = afc_offsets(C_AFC, nzp, nzy)
     d = estimate_disturbance_s(
         Pc, acc, R, math.sin(phi), math.cos(phi), math.cos(theta), x[10], x[11], x[12], xc[0],
         u_applied,
     )  # fmt: skip
-    _affine_pos(cp, a_p, b_p, nzp, xc, 2, d, dxc, 2)
+    affine_rows(cp, a_p, b_p, nzp, xc, 2, d, dxc, 2)
     for i in range(nzy):
-        s = _dot(cp, a_y + i * nzy, nzy, xc, 2 + nzp)
+        s = dot(cp, a_y + i * nzy, nzy, xc, 2 + nzp)
         s += cp[b_y + i] * d[6]
         dxc[2 + nzp + i] = s
