@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from heliafc.control.controllers.hinf import _affine_pos, _dot3
+from heliafc.control.controllers.afc_prefilter import affine_rows, dot3
 from heliafc.control.feedback_linearization import solve4, solve4_s
 from heliafc.model.inverse_aero import inverse_aero_s
 from heliafc.model.layout import pack_params
@@ -115,7 +115,7 @@ def test_prefilter_update_is_the_row_by_row_sum_bit_for_bit(n: int) -> None:
     z = np.concatenate([np.zeros(2), rng.normal(size=n)])
     d = tuple(float(v) for v in rng.normal(size=7))
     out = np.zeros(20)
-    _affine_pos(cp, oa, ob, n, z, 2, d, out, 4)
+    affine_rows(cp, oa, ob, n, z, 2, d, out, 4)
     ref = np.zeros(n)
     for i in range(n):
         s = 0.0
@@ -126,7 +126,7 @@ def test_prefilter_update_is_the_row_by_row_sum_bit_for_bit(n: int) -> None:
         ref[i] = s
     np.testing.assert_array_equal(out[4 : 4 + n], ref)
     np.testing.assert_allclose(ref, A @ z[2:] + Bm @ np.array(d[:6]), rtol=1e-12, atol=1e-12)
-    vt = _dot3(cp, oc, n, z, 2)
+    vt = dot3(cp, oc, n, z, 2)
     for i in range(3):
         s = 0.0
         for j in range(n):

@@ -115,14 +115,22 @@ def compile_section(res: dict[str, Any]) -> list[str]:
     return [
         "### Compilation (fresh process, 0.1 s run)",
         "",
-        "| | import | first call | of which compile/load | whole process |",
-        "|---|---|---|---|---|",
-        f"| empty NUMBA_CACHE_DIR | {fmt(cc['import_s'])} s | {fmt(cc['first_call_s'])} s "
-        f"| {fmt(cc['compile_or_load_s'])} s | {fmt(cc['process_wall_s'])} s |",
-        f"| same cache, second process | {fmt(cw['import_s'])} s | {fmt(cw['first_call_s'])} s "
-        f"| {fmt(cw['compile_or_load_s'])} s | {fmt(cw['process_wall_s'])} s |",
+        "| | import | first call (afc_hinf) | of which compile/load | then hinf "
+        "| then continuous afc_hinf | whole process |",
+        "|---|---|---|---|---|---|---|",
+        *(
+            f"| {label} | {fmt(d['import_s'])} s | {fmt(d['first_call_s'])} s "
+            f"| {fmt(d['compile_or_load_s'])} s | {_opt_s(d, 'next_controller_s')} "
+            f"| {_opt_s(d, 'continuous_s')} | {fmt(d['process_wall_s'])} s |"
+            for label, d in (("empty NUMBA_CACHE_DIR", cc), ("same cache, second process", cw))
+        ),
         "",
     ]
+
+
+def _opt_s(d: dict[str, Any], key: str) -> str:
+    """``d[key]`` in seconds, or a dash for a result recorded before it was measured."""
+    return f"{fmt(d[key])} s" if key in d else "-"
 
 
 def _plain_rows(res: dict[str, Any]) -> list[str]:

@@ -134,12 +134,18 @@ simulate(h, cfg)
 t2 = time.perf_counter()
 simulate(h, cfg)
 t3 = time.perf_counter()
-print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "second_call_s": t3 - t2}))
+simulate(h, SimConfig(duration=0.1, record_every=0, controller="hinf"))
+t4 = time.perf_counter()
+simulate(h, SimConfig(duration=0.1, record_every=0, control_rate=None))
+t5 = time.perf_counter()
+print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "second_call_s": t3 - t2,
+                  "next_controller_s": t4 - t3, "continuous_s": t5 - t4}))
 """
 
 
 def compile_stage(ctx: Context) -> dict[str, Any]:
-    """First-call time in a fresh process with an empty numba cache, then with that cache."""
+    """First-call time in a fresh process with an empty numba cache, then with that cache;
+    then the first call of a second controller (``hinf``) and of the continuous loop."""
     with tempfile.TemporaryDirectory(prefix="heliafc-numba-") as cache:
         env = {"NUMBA_CACHE_DIR": cache, PROBE_ENV: "0"}
         cold = run_probe(_COMPILE_PROBE, env)
