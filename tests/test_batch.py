@@ -188,3 +188,18 @@ def test_vectorization_report_counts_packed_arithmetic() -> None:
     cpuinfo = Path("/proc/cpuinfo")
     if cpuinfo.exists() and " avx2" in cpuinfo.read_text():
         assert report["vectorized"], report
+
+
+def test_runs_of_one_seed_share_their_noise_table_and_others_do_not() -> None:
+    """The noise table is drawn once per seed (kept for the next controller of that seed),
+    equals a fresh draw of numpy's generator, and differs between seeds."""
+    from heliafc.sim.simulate import prepare
+
+    base = SimConfig(duration=0.5, seed=11)
+    a, _ = prepare(H, base, H)
+    b, _ = prepare(H, replace(base, controller="hinf"), H)
+    c, _ = prepare(H, replace(base, seed=12), H)
+    assert b.noise is a.noise
+    assert c.noise is not a.noise and not np.array_equal(c.noise, a.noise)
+    fresh = np.random.default_rng(11).normal(0.0, math.sqrt(base.accel_noise_variance), (500, 6))
+    assert np.array_equal(a.noise, fresh)

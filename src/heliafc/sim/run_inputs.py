@@ -7,6 +7,7 @@ written in Python, the gymnasium environment).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -155,21 +156,37 @@ def _measurement_noise(config: SimConfig, n_steps: int, sps: int) -> np.ndarray:
 
     Gaussian, variance ``accel_noise_variance`` per axis per draw, from
     ``numpy.random.default_rng(seed)``; with ``accel_noise_rate`` the draws are
-    made at that rate and held between draws.
+    made at that rate and held between draws. The kernels only read the table, and
+    the last :data:`NOISE_TABLES_KEPT` tables are kept (:func:`_noise_table`), so runs
+    of one seed with several controllers (a campaign's, a comparison's) draw it once.
     """
+    return _noise_table(
+        config.seed, config.accel_noise_variance, config.accel_noise_rate, config.dt, n_steps, sps
+    )
+
+
+#: Noise tables kept for reuse: two batches of runs (:data:`heliafc.sim.batch.LANES`).
+NOISE_TABLES_KEPT = 16
+
+
+@functools.lru_cache(maxsize=NOISE_TABLES_KEPT)
+def _noise_table(
+    seed: int, variance: float, rate: float | None, dt: float, n_steps: int, sps: int
+) -> np.ndarray:
+    """The table of :func:`_measurement_noise`, a function of these numbers only."""
     n_meas = n_steps + 1 if sps == 0 else (n_steps + sps - 1) // sps
-    if config.accel_noise_variance == 0.0:
+    if variance == 0.0:
         return np.zeros((1, 6))  # the kernel reuses a single row
-    std = math.sqrt(config.accel_noise_variance)
-    rng = np.random.default_rng(config.seed)
-    if config.accel_noise_rate is None:
+    std = math.sqrt(variance)
+    rng = np.random.default_rng(seed)
+    if rate is None:
         return rng.normal(0.0, std, size=(n_meas, 6))
-    meas_rate = 1.0 / (config.dt * max(sps, 1))
-    if not 0.0 < config.accel_noise_rate <= meas_rate * (1.0 + 1e-9):
+    meas_rate = 1.0 / (dt * max(sps, 1))
+    if not 0.0 < rate <= meas_rate * (1.0 + 1e-9):
         raise ValueError(
             f"accel_noise_rate must be > 0 and at most the measurement rate {meas_rate:g} Hz"
         )
-    t_meas = np.arange(n_meas) * (config.dt * max(sps, 1))
-    idx = np.floor(t_meas * config.accel_noise_rate + 1e-9).astype(np.int64)
+    t_meas = np.arange(n_meas) * (dt * max(sps, 1))
+    idx = np.floor(t_meas * rate + 1e-9).astype(np.int64)
     draws = rng.normal(0.0, std, size=(int(idx[-1]) + 1, 6))
     return np.ascontiguousarray(draws[idx])

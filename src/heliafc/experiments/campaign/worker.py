@@ -176,9 +176,9 @@ def run_one(plan: Plan, run_id: int, run_fn: RunFn | None) -> dict[str, Any]:
 def run_batched(
     plan: Plan, run_ids: Sequence[int], batch_fn: BatchFn | None = None
 ) -> list[dict[str, Any]]:
-    """The runs ``run_ids`` with one ``batch_fn`` call per controller (and per recording
-    setting: traced runs form their own batch); their records, in order, equal to
-    :func:`run_one`'s.
+    """The runs ``run_ids``, :data:`~heliafc.sim.batch.LANES` at a time, with one ``batch_fn``
+    call per controller (and per recording setting: traced runs form their own batch);
+    their records, in order, equal to :func:`run_one`'s.
 
     ``batch_fn``: default :func:`heliafc.sim.batch.simulate_batch` with the plan's design
     model. A run with an invalid parameter draw is left out of the batches. A batch that
@@ -188,20 +188,25 @@ def run_batched(
     fn = _default_batch_fn(_design(plan)) if batch_fn is None else batch_fn
     alone: RunFn = _default_run_fn(_design(plan)) if batch_fn is None else _OneOf(batch_fn)
     starts = [(_start(plan, i), i) for i in run_ids]
-    for ctrl, base in plan.configs:
-        groups: dict[int, list[tuple[dict[str, Any], Helicopter, SimConfig]]] = {}
-        for (record, heli), run_id in starts:
-            if heli is not None:
-                config = _run_config(plan, base, run_id)
-                groups.setdefault(config.record_every, []).append((record, heli, config))
-        for members in groups.values():
-            results = _try_batch(fn, [m[1] for m in members], [m[2] for m in members])
-            for k, (record, heli, config) in enumerate(members):
-                if results is None:
-                    result_of = functools.partial(alone, heli, config)
-                else:
-                    result_of = functools.partial(results.__getitem__, k)
-                put_entry(record, ctrl, result_of, config, plan.trace_points)
+    # a batch's worth of runs through every controller before the next: their noise
+    # tables, drawn by the first controller, are still kept for the others
+    lanes: int = importlib.import_module("heliafc.sim.batch").LANES
+    for lo in range(0, len(starts), lanes):
+        part = starts[lo : lo + lanes]
+        for ctrl, base in plan.configs:
+            groups: dict[int, list[tuple[dict[str, Any], Helicopter, SimConfig]]] = {}
+            for (record, heli), run_id in part:
+                if heli is not None:
+                    config = _run_config(plan, base, run_id)
+                    groups.setdefault(config.record_every, []).append((record, heli, config))
+            for members in groups.values():
+                results = _try_batch(fn, [m[1] for m in members], [m[2] for m in members])
+                for k, (record, heli, config) in enumerate(members):
+                    if results is None:
+                        result_of = functools.partial(alone, heli, config)
+                    else:
+                        result_of = functools.partial(results.__getitem__, k)
+                    put_entry(record, ctrl, result_of, config, plan.trace_points)
     return [record for (record, _), _ in starts]
 
 
