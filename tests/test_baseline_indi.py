@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from baseline_helpers import assert_same_text_to_rounding
 from heliafc import SimConfig, load_helicopter, load_scenario, simulate
 from heliafc.control.controllers import indi, indi_design
 from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_path
@@ -39,8 +40,10 @@ def _tuning_file(tmp_path: Path, **changes: float) -> str:
 
 
 def test_shipped_tuning_is_what_the_design_writes() -> None:
+    """The shipped file is the design's text, its numbers to 1e-12 (their last bits move
+    with the linear-algebra libraries)."""
     shipped = shipped_tuning_path("indi").read_text()
-    assert shipped == indi_design.tuning_text(indi_design.design_tuning())
+    assert_same_text_to_rounding(indi_design.tuning_text(indi_design.design_tuning()), shipped)
 
 
 def test_nominal_poles_meet_the_fairness_rule() -> None:
