@@ -23,8 +23,10 @@ typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
 # The suite includes one quick smoke run of `heliafc bench --quick` (tests/test_bench.py).
+# One pytest worker per core, each test file on one worker (its fixtures built once); most
+# of a first run is numba compiling the kernels, which the workers share through the cache.
 test: $(STAMP) lint typecheck
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(VENV)/bin/heliafc bench

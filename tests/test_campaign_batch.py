@@ -23,6 +23,7 @@ from heliafc.experiments.campaign.worker import Plan, run_batched, run_chunk, ru
 from heliafc.experiments.scenario import load_scenario
 from heliafc.params import load_helicopter
 from heliafc.sim import simulate
+from heliafc.sim.batch import LANES
 
 RUNS = 12
 
@@ -75,11 +76,16 @@ def test_batched_records_equal_per_run_records_and_group_by_recording() -> None:
         invalid and "parameter draw invalid" in alone[invalid[0]]["controllers"]["hinf"]["reason"]
     )
     assert "trace" in batched[0] and "trace" not in batched[5]
-    # per controller: one batch of the traced runs, one of the others; invalid draws left out
-    valid_traced = len([i for i in (0, 1) if i not in invalid])
-    valid_rest = len([i for i in ids[2:] if i not in invalid])
-    sizes = [s for s in (valid_traced, valid_rest) if s]
-    assert fake.sizes == sizes * len(plan.configs)
+    # eight runs at a time, through every controller: one batch of the traced runs, one of
+    # the others; invalid draws left out
+    sizes = []
+    for lo in range(0, len(ids), LANES):
+        valid = [i for i in ids[lo : lo + LANES] if i not in invalid]
+        part = [
+            s for s in (len([i for i in valid if i < 2]), len([i for i in valid if i >= 2])) if s
+        ]
+        sizes += part * len(plan.configs)
+    assert fake.sizes == sizes and len(ids) > LANES
 
 
 def test_batched_campaign_gives_the_per_run_table(

@@ -20,6 +20,7 @@ from heliafc.experiments.compare.paper_tables import render
 from heliafc.experiments.compare.runner import BATCH_SEEDS, INDICES, Task, _tasks, run_task
 from heliafc.experiments.compare.stats import aggregate, mean_ci
 from heliafc.experiments.compare.verdict import THRESHOLD, verdict
+from heliafc.experiments.reference_tables import same_text
 from heliafc.experiments.scenario import load_scenario, scenario_path
 from heliafc.params import INPUT_NAMES
 from heliafc.support.text import read_block
@@ -359,11 +360,14 @@ def test_generated_reference_blocks_of_baselines_md_are_current() -> None:
 
 @pytest.mark.parametrize("name", sorted(record.design_reports()))
 def test_design_report_block_is_current(name: str) -> None:
-    """Every baseline's ``design_report()`` is in docs/baselines.md as the code gives it now."""
+    """Every baseline's ``design_report()`` is in docs/baselines.md as the code gives it now
+    (to round-off)."""
     block = read_block(DOC, f"baseline: {name}")
     assert block is not None, f"docs/baselines.md has no block 'baseline: {name}'"
     report = record.design_reports()[name]()
-    assert _without_stamp(block) == _without_stamp(record.report_block(name, report))
+    # to round-off: the last bits, and residuals below 1e-10, depend on the CPU's BLAS
+    fresh = record.report_block(name, report)
+    assert same_text(_without_stamp(block), _without_stamp(fresh), rel=1e-9, abs_tol=1e-10)
 
 
 def test_paper_block_exists() -> None:

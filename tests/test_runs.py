@@ -225,15 +225,18 @@ def test_every_recorded_index_matches(reproduction: dict[str, Any]) -> None:
 @pytest.mark.slow
 def test_recorded_section_is_current(reproduction: dict[str, Any]) -> None:
     """The generated section of docs/reproduction.md (tables, steady errors, claims with
-    their rules) is what this run renders, apart from its stamp line."""
+    their rules) is what this run renders, apart from its stamp line and the last bits."""
     from heliafc.experiments.paper.record import BLOCK, render
+    from heliafc.experiments.reference_tables import same_text
     from heliafc.support.text import read_block
 
     tables = json.loads((reproduction["out"] / "tables.json").read_text())
     recorded = read_block(DOC, BLOCK)
     assert recorded is not None
-    fresh = render(tables).splitlines()[1:]
-    assert recorded.splitlines()[1:] == fresh, "run `make record`"
+    fresh = render(tables)
+    # equal to 1e-12: the runs' controller matrices (the prefilters' exact discretization)
+    # come from LAPACK, whose last bit depends on the CPU's kernels
+    assert same_text(recorded, fresh, rel=1e-12), "run `make record`"
 
 
 @pytest.mark.slow

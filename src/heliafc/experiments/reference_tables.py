@@ -79,8 +79,11 @@ def _design_report(h: Helicopter) -> str:
 
 
 #: Every block, in the order they are written. The design report depends on the conic
-#: solver, so its numbers are compared to a relative 1e-4 (and its LMI residuals, of
-#: the order of the solver tolerance, to 1e-7 absolute).
+#: solver, which stops at its tolerance, so its numbers are compared to a relative 2e-3
+#: (and its LMI residuals, of the order of the solver tolerance, to 1e-7 absolute): the
+#: synthesized gains move by about 1e-5 relative between machines whose BLAS kernels
+#: differ, and the imaginary part of a nearly repeated pole pair with the square root of
+#: that (8e-4 measured).
 BLOCKS: tuple[Block, ...] = (
     Block("model.md", "hover trim", _trim),
     Block("model.md", "air: forward rotor accuracy", air_numbers.forward_accuracy_table),
@@ -89,7 +92,7 @@ BLOCKS: tuple[Block, ...] = (
         "control.md",
         "design report",
         _design_report,
-        rel=1e-4,
+        rel=2e-3,
         abs=1e-7,
         versions=("clarabel", "cvxpy", "numpy", "scipy", "control"),
     ),
