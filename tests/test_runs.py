@@ -234,8 +234,8 @@ def test_recorded_section_is_current(reproduction: dict[str, Any]) -> None:
     recorded = read_block(DOC, BLOCK)
     assert recorded is not None
     fresh = render(tables)
-    # equal to 1e-12: the runs' controller matrices (the prefilters' exact discretization)
-    # come from LAPACK, whose last bit depends on the CPU's kernels
+    # equal to 1e-12: the last bit of a run depends on the CPU (the LAPACK and libm kernels
+    # numpy and glibc pick for it: 1 ulp of one index moved between two machines)
     assert same_text(recorded, fresh, rel=1e-12), "run `make record`"
 
 
