@@ -3,8 +3,6 @@ sample, and a tuning file written from a design with some fields changed."""
 
 from __future__ import annotations
 
-import math
-import re
 from dataclasses import replace
 from pathlib import Path
 from types import ModuleType
@@ -34,19 +32,3 @@ def tuning_file(tmp_path: Path, design: ModuleType, name: str, **changes: object
     path = tmp_path / f"{name}.toml"
     path.write_text(design.tuning_text(replace(design.design_tuning(), **changes)))
     return str(path)
-
-
-_NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
-
-
-def assert_same_text_to_rounding(
-    got: str, want: str, rtol: float = 1e-12, floor: float = 0.0
-) -> None:
-    """``got`` is ``want`` with every number equal to ``rtol`` (relative), or both below
-    ``floor`` in magnitude (round-off diagnostics): the text a design writes, compared with
-    the shipped one across versions of the linear-algebra libraries, whose last bits move.
-    Everything that is not a number must be identical."""
-    assert _NUMBER.sub("#", got) == _NUMBER.sub("#", want), "the text around the numbers differs"
-    for g, w in zip(_NUMBER.findall(got), _NUMBER.findall(want), strict=True):
-        a, b = float(g), float(w)
-        assert math.isclose(a, b, rel_tol=rtol) or (abs(a) < floor and abs(b) < floor), (g, w)

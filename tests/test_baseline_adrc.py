@@ -11,10 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baseline_helpers import StateRecorder, assert_same_text_to_rounding, tuning_file
+from baseline_helpers import StateRecorder, tuning_file
 from heliafc import SimConfig, load_helicopter, simulate
 from heliafc.control.controllers import adrc, adrc_design, controller_spec
 from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_path
+from heliafc.experiments.reference_tables import same_text
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.sim.simulate import prepare
 from heliafc.sim.status import ExitReason, Status
@@ -36,7 +37,7 @@ def test_shipped_tuning_is_what_the_design_writes() -> None:
     """The shipped file is the design's text, its numbers to 1e-12 (their last bits move
     with the linear-algebra libraries)."""
     shipped = shipped_tuning_path("adrc").read_text()
-    assert_same_text_to_rounding(adrc_design.tuning_text(adrc_design.design_tuning()), shipped)
+    assert same_text(adrc_design.tuning_text(adrc_design.design_tuning()), shipped, 1e-12, 0.0)
 
 
 def test_tuning_rule_controller_bandwidths_are_the_papers() -> None:
@@ -250,4 +251,4 @@ def test_design_report_block_is_current() -> None:
     assert block is not None
     body = block.split("\n", 1)[1].strip("\n")  # without the stamp line
     # the round-off columns (below 1e-10) move with the linear-algebra libraries
-    assert_same_text_to_rounding(adrc_report.design_report(), body, rtol=1e-9, floor=1e-10)
+    assert same_text(adrc_report.design_report(), body, rel=1e-9, abs_tol=1e-10)

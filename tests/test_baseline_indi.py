@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from baseline_helpers import assert_same_text_to_rounding
 from heliafc import SimConfig, load_helicopter, load_scenario, simulate
 from heliafc.control.controllers import indi, indi_design
 from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_path
 from heliafc.experiments import indi_tuning
+from heliafc.experiments.reference_tables import same_text
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M, pack_params
 from heliafc.model.plant import design_loads
@@ -43,7 +43,7 @@ def test_shipped_tuning_is_what_the_design_writes() -> None:
     """The shipped file is the design's text, its numbers to 1e-12 (their last bits move
     with the linear-algebra libraries)."""
     shipped = shipped_tuning_path("indi").read_text()
-    assert_same_text_to_rounding(indi_design.tuning_text(indi_design.design_tuning()), shipped)
+    assert same_text(indi_design.tuning_text(indi_design.design_tuning()), shipped, 1e-12, 0.0)
 
 
 def test_nominal_poles_meet_the_fairness_rule() -> None:

@@ -10,13 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baseline_helpers import StateRecorder, assert_same_text_to_rounding, tuning_file
+from baseline_helpers import StateRecorder, tuning_file
 from heliafc import SimConfig, load_helicopter, simulate
 from heliafc.control.controllers import controller_spec, pid, pid_design
 from heliafc.control.controllers.codes import carrier
 from heliafc.control.controllers.dispatch import controller_update
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.control.controllers.tuning import paper_bandwidths, shipped_tuning_path
+from heliafc.experiments.reference_tables import same_text
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.sim.advance import advance_held
@@ -42,18 +43,7 @@ def test_shipped_tuning_is_what_the_design_writes() -> None:
     """The shipped file is the design's text, its numbers to 1e-12 (their last bits move
     with the linear-algebra libraries)."""
     shipped = shipped_tuning_path("pid").read_text()
-    assert_same_text_to_rounding(pid_design.tuning_text(pid_design.design_tuning()), shipped)
-
-
-def test_rounding_comparison_refuses_a_changed_number_or_word() -> None:
-    """The comparison of the shipped files is loose only in the last bits."""
-    assert_same_text_to_rounding("k = 1.0000000000000002 # x", "k = 1.0 # x")
-    with pytest.raises(AssertionError):
-        assert_same_text_to_rounding("k = 1.000001 # x", "k = 1.0 # x")
-    with pytest.raises(AssertionError):
-        assert_same_text_to_rounding("k = 1.0 # y", "k = 1.0 # x")
-    with pytest.raises(AssertionError):
-        assert_same_text_to_rounding("err 3e-11", "err 2e-13", floor=1e-12)
+    assert same_text(pid_design.tuning_text(pid_design.design_tuning()), shipped, 1e-12, 0.0)
 
 
 def test_tuning_rule_slowest_poles_are_the_papers_bandwidths() -> None:
@@ -310,4 +300,4 @@ def test_design_report_block_is_current() -> None:
     assert block is not None
     body = block.split("\n", 1)[1].strip("\n")  # without the stamp line
     # the round-off columns (below 1e-10) move with the linear-algebra libraries
-    assert_same_text_to_rounding(pid_report.design_report(), body, rtol=1e-9, floor=1e-10)
+    assert same_text(pid_report.design_report(), body, rel=1e-9, abs_tol=1e-10)
