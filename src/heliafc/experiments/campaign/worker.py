@@ -192,22 +192,34 @@ def run_batched(
     # tables, drawn by the first controller, are still kept for the others
     lanes: int = importlib.import_module("heliafc.sim.batch").LANES
     for lo in range(0, len(starts), lanes):
-        part = starts[lo : lo + lanes]
         for ctrl, base in plan.configs:
-            groups: dict[int, list[tuple[dict[str, Any], Helicopter, SimConfig]]] = {}
-            for (record, heli), run_id in part:
-                if heli is not None:
-                    config = _run_config(plan, base, run_id)
-                    groups.setdefault(config.record_every, []).append((record, heli, config))
-            for members in groups.values():
-                results = _try_batch(fn, [m[1] for m in members], [m[2] for m in members])
-                for k, (record, heli, config) in enumerate(members):
-                    if results is None:
-                        result_of = functools.partial(alone, heli, config)
-                    else:
-                        result_of = functools.partial(results.__getitem__, k)
-                    put_entry(record, ctrl, result_of, config, plan.trace_points)
+            _batch_controller(plan, starts[lo : lo + lanes], ctrl, base, fn, alone)
     return [record for (record, _), _ in starts]
+
+
+def _batch_controller(
+    plan: Plan,
+    starts: Sequence[tuple[tuple[dict[str, Any], Helicopter | None], int]],
+    ctrl: str,
+    base: SimConfig,
+    fn: BatchFn,
+    alone: RunFn,
+) -> None:
+    """The entries of controller ``ctrl`` for the runs ``starts`` (their records and
+    plants): one ``fn`` call per recording setting, each run alone where it raises."""
+    groups: dict[int, list[tuple[dict[str, Any], Helicopter, SimConfig]]] = {}
+    for (record, heli), run_id in starts:
+        if heli is not None:
+            config = _run_config(plan, base, run_id)
+            groups.setdefault(config.record_every, []).append((record, heli, config))
+    for members in groups.values():
+        results = _try_batch(fn, [m[1] for m in members], [m[2] for m in members])
+        for k, (record, heli, config) in enumerate(members):
+            if results is None:
+                result_of = functools.partial(alone, heli, config)
+            else:
+                result_of = functools.partial(results.__getitem__, k)
+            put_entry(record, ctrl, result_of, config, plan.trace_points)
 
 
 def _try_batch(
