@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from heliafc.control.feedback_linearization import fl_terms, solve4
+from heliafc.control.feedback_linearization import fl_terms, solve4, wrap_angle
 from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.layout import pack_params
 from heliafc.model.plant import design_loads
@@ -146,3 +148,16 @@ def test_B_invertible_except_zero_thrust() -> None:
     fl_terms(P, R, 0.1, 0.1, np.zeros(3), 0.0, 0.0, A, B)  # T_M = 0: B1 loses rank
     assert abs(np.linalg.det(B)) < 1e-12
     assert not solve4(B, np.ones(4), out, work)
+
+
+def test_wrap_angle_equals_python_modulo_bit_for_bit() -> None:
+    """The compiled wrap (fast path inside [-pi, pi)) against Python's float modulo, the
+    definition, on random angles and the edges (-pi, just below pi, multiples of 2 pi)."""
+    rng = np.random.default_rng(7)
+    edges = [-math.pi, math.pi, math.nextafter(math.pi, 0.0), 0.0, -0.0, 2 * math.pi,
+             -2 * math.pi, 1e-300, -1e-300, 3 * math.pi, -3 * math.pi, 1e6, -1e6]  # fmt: skip
+    for a in [*edges, *rng.uniform(-20.0, 20.0, 2000), *rng.uniform(-3.2, 3.2, 2000)]:
+        want = (a + math.pi) % (2.0 * math.pi) - math.pi
+        got = wrap_angle(float(a))
+        assert np.float64(got).tobytes() == np.float64(want).tobytes(), a
+    assert math.isnan(wrap_angle(math.nan))

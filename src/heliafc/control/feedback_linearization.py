@@ -56,8 +56,11 @@ F3 = tuple[float, float, float]
 
 @jit
 def wrap_angle(a: float) -> float:
-    """Angle wrapped to [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+    """Angle wrapped to [-pi, pi): (a + pi) mod 2 pi - pi."""
+    y = a + math.pi
+    if 0.0 <= y < 2.0 * math.pi:  # then y mod 2 pi is y exactly: the common case, no fmod
+        return y - math.pi
+    return y % (2.0 * math.pi) - math.pi
 
 
 @jit_inline

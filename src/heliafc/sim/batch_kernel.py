@@ -76,11 +76,13 @@ R_STATUS, R_T_END, R_N_REC = 0, 1, 2
 
 @jit_inline
 def _set_inputs(S: np.ndarray, U: np.ndarray, n: int) -> None:
-    """The inputs of each run and their flapping sines / cosines into the buffer."""
-    for b in range(n):
+    """The inputs of each run and their flapping sines / cosines into the buffer (the spare
+    lanes those of the first run, so that their outputs are finite as long as its are)."""
+    for b in range(LANES):
+        src = b if b < n else 0
         for i in range(4):
-            S[(B_U + i) * LANES + b] = U[b, i]
-        sa, ca, sb, cb = flap_trig(U[b, 0], U[b, 1])
+            S[(B_U + i) * LANES + b] = U[src, i]
+        sa, ca, sb, cb = flap_trig(U[src, 0], U[src, 1])
         S[B_TRIG * LANES + b] = sa
         S[(B_TRIG + 1) * LANES + b] = ca
         S[(B_TRIG + 2) * LANES + b] = sb
@@ -190,11 +192,13 @@ def run_batch_kernel(
         angles[b, 0], angles[b, 1], angles[b, 2] = euler_from_rot(R[b])
         result[b, R_STATUS] = ST_OK
     n_left = n
+    # the buffer holds the inputs of each run (and their flapping sines / cosines) from the
+    # last sample on: written when they change, read by every right-hand side until the next
+    _set_inputs(S, U, n)
     for k in range(n_steps + 1):
         t = k * dt
         reference_at(ref0, ref_sines, t, ref)
         if k % sps == 0 and k < n_steps:
-            _set_inputs(S, U, n)
             for i in range(N_STATE * LANES):
                 S[B_XS * LANES + i] = S[B_X * LANES + i]
             _rhs(S, PL, plant_kind, rotor_kind, air, disturbance_tuple(dist, t, wp), active, n)
@@ -218,6 +222,7 @@ def run_batch_kernel(
                     result[b, R_T_END] = t
                     continue
                 saturate_inputs(PL[b], saturate, u_cmd, U[b])
+            _set_inputs(S, U, n)
         for b in range(n):
             if active[b]:
                 n_rec[b] = record_at(
@@ -227,7 +232,6 @@ def run_batch_kernel(
         if k == n_steps or n_left == 0:
             break
         # one RK4 step of every run with its inputs held (heliafc.sim.advance.rk4_held)
-        _set_inputs(S, U, n)
         for j in range(4):
             if j == 0:
                 ts, c = t, 0.0
@@ -239,7 +243,9 @@ def run_batch_kernel(
                 for i in range(N_STATE * LANES):
                     S[B_XS * LANES + i] = S[B_X * LANES + i] + c * dt * S[kp + i]
                 ts = t + c * dt
-            _rhs(S, PL, plant_kind, rotor_kind, air, disturbance_tuple(dist, ts, wp), active, n)
+            if j != 2:  # stages 1 and 2 share their time
+                d = disturbance_tuple(dist, ts, wp)
+            _rhs(S, PL, plant_kind, rotor_kind, air, d, active, n)
             _store_stage(S, j)
         k0, k1 = B_K * LANES, (B_K + N_STATE) * LANES
         k2, k3 = (B_K + 2 * N_STATE) * LANES, (B_K + 3 * N_STATE) * LANES

@@ -101,9 +101,9 @@ def rk4_held(
                 Xs[i] = X[i] + c * dt * ks[j - 1, i]
             ts = t + c * dt
             xs = state_tuple(Xs)
-        if j != 2:
+        if j != 2:  # stages 1 and 2 share their time, so their wind and disturbances
             wx, wy, wz = stage_wind(air, wind, k, c)
-        d = disturbance_tuple(dist, ts, wp)
+            d = disturbance_tuple(dist, ts, wp)
         _, a, qd = plant_core(P, plant_kind, rotor_kind, air, xs, uu, trig, d, wx, wy, wz)
         for i in range(3):
             ks[j, i] = xs[3 + i]
