@@ -522,3 +522,19 @@ def test_vectorization_report_is_passed_on_or_said_missing(monkeypatch: pytest.M
     assert "not available: heliafc.sim.batch has no vectorization_report." in (
         "\n".join(campaign_section(res))
     )
+
+
+def test_campaign_stage_times_a_set_up_that_draws_its_noise() -> None:
+    """The set-up the campaign stage times draws the noise on every call, as a seed's first
+    run does, instead of taking the table the repeat before kept."""
+    from heliafc.experiments.bench.campaign_stage import _drawing
+    from heliafc.params import load_helicopter
+    from heliafc.sim import SimConfig
+    from heliafc.sim.simulate import prepare
+
+    H = load_helicopter("paper")
+    cfg = SimConfig(duration=0.2, seed=77)
+    kept = prepare(H, cfg, H)[0].noise
+    assert prepare(H, cfg, H)[0].noise is kept  # a second run of the seed takes the table
+    drawn = _drawing(prepare, H, cfg, H)()[0].noise
+    assert drawn is not kept and np.array_equal(drawn, kept)

@@ -52,6 +52,7 @@ from heliafc.sim.rk4_step import (
     normalize_quat,
     plant_step,
     rk4_held,
+    state_rotation,
 )
 
 __all__ = [
@@ -187,7 +188,7 @@ def record_step(
 ) -> int:
     """:func:`record_at` with the reference and the angles computed here (``R``, ``ref``:
     scratch)."""
-    quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
+    state_rotation(X, R)
     reference_at(ref0, ref_sines, t, ref)
     phi, theta, psi = euler_from_rot(R)
     return record_at(k, t, X, u, acc_meas, ref, phi, theta, psi, record_every, out, metrics, n_rec)

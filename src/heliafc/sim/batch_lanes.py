@@ -196,11 +196,10 @@ def redo_series_lanes(
     """After :func:`lanes_full_bemt`: the scalar right-hand side (``ROTOR_BEMT``, parameters
     ``PL[b]``) of each active run ``b < n`` whose outputs are NaN (its moments needed the
     series, or its state is not finite: then the scalar rotor gives NaN too)."""
-    flag = 0.0  # NaN when an output of any lane is NaN (one vectorizable pass)
-    for b in range(LANES):
-        for i in range(10):
-            flag += S[(B_OUT + i) * LANES + b]
-    if not math.isnan(flag):
+    any_nan = False  # one pass over the outputs of every lane (an or-reduction: it vectorizes)
+    for i in range(B_OUT * LANES, (B_OUT + 10) * LANES):
+        any_nan |= S[i] != S[i]
+    if not any_nan:
         return
     for b in range(n):
         if not active[b]:

@@ -67,6 +67,7 @@ from heliafc.sim.kernel_layout import (
     ST_SINGULAR,
 )
 from heliafc.sim.reference import reference_at
+from heliafc.sim.rk4_step import state_rotation
 
 __all__ = ["run_kernel"]
 
@@ -103,7 +104,7 @@ def _closed_loop_rhs(
     x = X[0:N_STATE]
     xc = X[N_STATE:]
     dxc = dX[N_STATE:]
-    quat_to_rot(x[X_QUAT : X_QUAT + 4], R)
+    state_rotation(x, R)
     phi, theta, psi = euler_from_rot(R)
     reference_at(ref0, ref_sines, t, ref)
     if not controller_output(

@@ -13,7 +13,7 @@ from heliafc.model.air import stage_wind
 from heliafc.model.layout import N_STATE, X_QUAT
 from heliafc.model.loads import flap_trig
 from heliafc.model.plant import disturbance_tuple, plant_core, plant_core_at, state_tuple
-from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
+from heliafc.model.rigid_body import euler_from_rot, rot_from_quat
 from heliafc.sim.kernel_layout import (
     ATTITUDE_LIMIT,
     O_PLANT,
@@ -33,7 +33,15 @@ __all__ = [
     "normalize_quat",
     "plant_step",
     "rk4_held",
+    "state_rotation",
 ]
+
+
+@jit_inline
+def state_rotation(x: np.ndarray, R: np.ndarray) -> None:
+    """``R`` of the attitude quaternion of the state ``x`` (read entry by entry: a slice of
+    ``x`` would be a new array view, with its reference counting, at every step)."""
+    rot_from_quat(x[X_QUAT], x[X_QUAT + 1], x[X_QUAT + 2], x[X_QUAT + 3], R)
 
 
 @jit_inline
@@ -45,7 +53,7 @@ def check_angles(x: np.ndarray, R: np.ndarray) -> tuple[int, float, float, float
             return ST_NONFINITE, 0.0, 0.0, 0.0
     if abs(x[0]) > POSITION_LIMIT or abs(x[1]) > POSITION_LIMIT or abs(x[2]) > POSITION_LIMIT:
         return ST_POSITION, 0.0, 0.0, 0.0
-    quat_to_rot(x[X_QUAT : X_QUAT + 4], R)
+    state_rotation(x, R)
     phi, theta, psi = euler_from_rot(R)
     if abs(phi) >= ATTITUDE_LIMIT or abs(theta) >= ATTITUDE_LIMIT:
         return ST_ATTITUDE, phi, theta, psi

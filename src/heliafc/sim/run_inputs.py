@@ -28,7 +28,14 @@ from heliafc.sim.devices import devices_on, pack_devices
 from heliafc.sim.reference import pack_reference
 from heliafc.sim.trajectory import pack_waypoints, with_waypoints
 
-__all__ = ["MAX_RECORDED_ROWS", "MAX_STEPS", "RunInputs", "hover_inputs", "steps"]
+__all__ = [
+    "MAX_RECORDED_ROWS",
+    "MAX_STEPS",
+    "RunInputs",
+    "clear_noise_tables",
+    "hover_inputs",
+    "steps",
+]
 
 
 #: Largest run accepted, in RK4 steps (2e4 simulated seconds at 1 ms).
@@ -167,6 +174,12 @@ def _measurement_noise(config: SimConfig, n_steps: int, sps: int) -> np.ndarray:
 
 #: Noise tables kept for reuse: two batches of runs (:data:`heliafc.sim.batch.LANES`).
 NOISE_TABLES_KEPT = 16
+
+
+def clear_noise_tables() -> None:
+    """Forget the kept noise tables, so that the next run of any seed draws its own (a
+    benchmark of the set-up a seed's first run pays)."""
+    _noise_table.cache_clear()
 
 
 @functools.lru_cache(maxsize=NOISE_TABLES_KEPT)

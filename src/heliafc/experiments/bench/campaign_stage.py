@@ -38,6 +38,7 @@ from heliafc.experiments.campaign.runner import campaign_plan, default_chunk_siz
 from heliafc.experiments.campaign.seeding import as_vary
 from heliafc.experiments.campaign.worker import Plan, run_chunk
 from heliafc.experiments.scenario import load_scenario
+from heliafc.sim.run_inputs import clear_noise_tables
 from heliafc.sim.simulate import prepare, simulate, steps
 from heliafc.support.processes import process_pool
 
@@ -152,6 +153,17 @@ def _machinery(plan: Plan, runs: int, workers: int) -> dict[str, Any]:
     return {"runs": runs, "workers": workers, "wall_s": wall, "per_run_ms": wall / runs * 1e3}
 
 
+def _drawing(fn: Any, *args: Any) -> Any:
+    """``fn(*args)`` with the kept noise tables forgotten first, so each call draws its noise
+    (as the first controller of a seed does; the next one takes the kept table)."""
+
+    def call() -> Any:
+        clear_noise_tables()
+        return fn(*args)
+
+    return call
+
+
 def _setup_share(plan: Plan, repeat: int) -> dict[str, Any]:
     """Per controller, on one core: a whole run, its set-up alone, its noise draw alone."""
     design, heli = _design(plan), plan.helicopter
@@ -159,8 +171,8 @@ def _setup_share(plan: Plan, repeat: int) -> dict[str, Any]:
     for ctrl, base in plan.configs:
         cfg = dataclasses.replace(base, seed=12345)
         simulate(heli, dataclasses.replace(cfg, duration=cfg.dt * 10), design)  # warm
-        run_w, _ = timed(functools.partial(simulate, heli, cfg, design), repeat)
-        prep_w, _ = timed(functools.partial(prepare, heli, cfg, design), repeat)
+        run_w, _ = timed(_drawing(simulate, heli, cfg, design), repeat)
+        prep_w, _ = timed(_drawing(prepare, heli, cfg, design), repeat)
         n, sps = steps(cfg)
         n_meas = n + 1 if sps == 0 else (n + sps - 1) // sps
         std = math.sqrt(cfg.accel_noise_variance)
@@ -268,7 +280,9 @@ def campaign_section(res: dict[str, Any]) -> list[str]:
         "",
         "Set-up of one run, one core, best of the repeats: `prepare` (the run's inputs, noise "
         "and disturbance draws included, and the controller design) and the noise draw alone "
-        "(`numpy.random.default_rng(seed).normal`, one row of 6 per measurement):",
+        "(`numpy.random.default_rng(seed).normal`, one row of 6 per measurement). Each whole "
+        "run and set-up draws its noise, as the first controller of a seed does; the next "
+        "controller of that seed takes the kept table and pays the set-up less the draw:",
         "",
         "| controller | whole run | set-up | share | noise draw | share |",
         "|---|---|---|---|---|---|",
