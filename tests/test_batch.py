@@ -203,3 +203,18 @@ def test_runs_of_one_seed_share_their_noise_table_and_others_do_not() -> None:
     assert c.noise is not a.noise and not np.array_equal(c.noise, a.noise)
     fresh = np.random.default_rng(11).normal(0.0, math.sqrt(base.accel_noise_variance), (500, 6))
     assert np.array_equal(a.noise, fresh)
+
+
+def test_wiring_the_loops_are_compiled_without_reference_counting() -> None:
+    """The per-run, continuous and batched loops are ``jit_unmanaged`` (numba's ``_nrt``
+    off where numba has the option); their results equal the managed code's bit for bit by
+    the comparisons above and the recorded tables. Checks the decoration only."""
+    from heliafc._jit import UNMANAGED
+    from heliafc.sim.batch_kernel import run_batch_kernel
+    from heliafc.sim.kernel import run_continuous, run_kernel
+
+    for loop in (run_kernel, run_continuous, run_batch_kernel):
+        options = getattr(loop, "targetoptions", None)
+        if options is None:
+            pytest.skip("NUMBA_DISABLE_JIT: the loops run as plain Python")
+        assert options.get("_nrt", True) is (not UNMANAGED), loop

@@ -28,7 +28,7 @@ from typing import Any, TypeVar
 from numba import __version__ as numba_version
 from numba import njit
 
-__all__ = ["CACHE_DIR", "jit", "jit_inline"]
+__all__ = ["CACHE_DIR", "jit", "jit_inline", "jit_unmanaged"]
 
 F = TypeVar("F")
 
@@ -102,4 +102,21 @@ def jit_inline(func: F) -> F:
     would otherwise be paid at every sample."""
     with _cache_dir():
         compiled: Any = njit(cache=True, error_model="numpy", inline="always")(func)
+    return compiled
+
+
+#: Whether this numba compiles a function without its reference counting (the private
+#: target option ``_nrt``; :func:`jit_unmanaged` falls back to :func:`jit` where it is gone).
+UNMANAGED = hasattr(importlib.import_module("numba.core.cpu").CPUTargetOptions, "_nrt")
+
+
+def jit_unmanaged(func: F) -> F:
+    """Like :func:`jit`, without numba's reference counting (``_nrt=False``): for a kernel
+    that allocates nothing and keeps no array past its call, every array coming from the
+    caller, who holds them for the call. Each array a numba-inlined callee receives
+    otherwise costs an atomic increment and decrement of its reference count
+    (docs/architecture.md, "The batched kernel")."""
+    options: dict[str, Any] = {"_nrt": False} if UNMANAGED else {}
+    with _cache_dir():
+        compiled: Any = njit(cache=True, error_model="numpy", **options)(func)
     return compiled

@@ -23,7 +23,7 @@ from heliafc.model.air import StillAir
 from heliafc.model.loads import DESIGN, ROTOR_BEMT, ROTOR_LINEAR
 from heliafc.params import Helicopter
 from heliafc.sim import kernel_layout as L
-from heliafc.sim.batch_kernel import run_batch_kernel
+from heliafc.sim.batch_kernel import batch_scratch, run_batch_kernel
 from heliafc.sim.batch_lanes import LANES, N_ROWS, lanes_full_bemt
 from heliafc.sim.config import SimConfig
 from heliafc.sim.result import Result, make_result
@@ -98,6 +98,7 @@ def _run_group(group: list[Prepared], results: list[Result | None]) -> None:
         out,
         metrics,
         result,
+        batch_scratch(n),
     )
     for b, (i, run, _) in enumerate(group):
         n_rec = int(result[b, 2])

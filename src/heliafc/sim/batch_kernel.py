@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
+from heliafc._jit import jit_inline, jit_unmanaged
 from heliafc.control.controllers.dispatch import controller_update
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.layout import N_PARAM, N_STATE, X_QUAT
@@ -68,7 +68,7 @@ from heliafc.sim.kernel_layout import (
 )
 from heliafc.sim.reference import reference_at
 
-__all__ = ["run_batch_kernel"]
+__all__ = ["batch_scratch", "run_batch_kernel"]
 
 # Result columns: exit code, time of the end, rows recorded.
 R_STATUS, R_T_END, R_N_REC = 0, 1, 2
@@ -131,7 +131,27 @@ def _gather(S: np.ndarray, b: int, x: np.ndarray) -> None:
         x[i] = S[(B_X + i) * LANES + b]
 
 
-@jit
+def batch_scratch(n: int) -> tuple[np.ndarray, ...]:
+    """The working arrays of :func:`run_batch_kernel` for ``n`` runs (it allocates none)."""
+    return (
+        np.zeros(N_ROWS * LANES),  # the buffer of the runs' rows
+        np.zeros(LANES, dtype=np.bool_),  # which runs are still going
+        np.zeros((n, 4)),  # the inputs held
+        np.zeros((n, N_STATE)),
+        np.zeros((n, 3, 3)),
+        np.zeros((n, 3)),  # Euler angles
+        np.zeros((n, 6)),  # measured accelerations
+        np.zeros((n, WORK_SIZE)),
+        np.zeros((n, 4, 4)),
+        np.zeros((n, 4, 5)),
+        np.zeros(4),  # commanded inputs
+        np.zeros(18),  # reference
+        np.zeros(9),  # disturbance sums
+        np.zeros(n, dtype=np.int64),  # rows recorded
+    )
+
+
+@jit_unmanaged
 def run_batch_kernel(
     PL: np.ndarray,
     Pc: np.ndarray,
@@ -149,6 +169,7 @@ def run_batch_kernel(
     out: np.ndarray,
     metrics: np.ndarray,
     result: np.ndarray,
+    scratch: tuple[np.ndarray, ...],
 ) -> None:
     """Simulate ``n = PL.shape[0] <= LANES`` runs (sampled mode, still air) in lockstep.
 
@@ -157,35 +178,27 @@ def run_batch_kernel(
     recording ``out[b]``, metrics ``metrics[b]``; ``result[b]`` = (exit code, time of the
     end, rows recorded). Shared: the design model ``Pc``, ``opts``, ``dt``, the reference,
     the disturbances ``dist``, the air carrier ``air`` (``StillAir``) and the controller
-    carrier ``ctrl``. Each run's outputs equal :func:`heliafc.sim.kernel.run_kernel`'s.
+    carrier ``ctrl``; ``scratch``: :func:`batch_scratch` of ``n``, fresh (compiled without
+    reference counting, the kernel allocates nothing). Each run's outputs equal
+    :func:`heliafc.sim.kernel.run_kernel`'s.
     """
     n = PL.shape[0]
     saturate = opts[O_SATURATE] != 0
     n_steps, sps = opts[O_STEPS], opts[O_SPS]
     plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
     h = sps * dt
-    S = np.zeros(N_ROWS * LANES)
+    S, active, U, x, R, angles, acc_meas, work, B, work45, u_cmd, ref, wp, n_rec = scratch
     for b in range(LANES):
         src = b if b < n else 0  # spare lanes fly a copy of the first run, unread
         for i in range(N_PARAM):
             S[(B_P + i) * LANES + b] = PL[src, i]
         for i in range(N_STATE):
             S[(B_X + i) * LANES + b] = X0[src, i]
-    active = np.zeros(LANES, dtype=np.bool_)
-    U = U0.copy()
-    x = np.zeros((n, N_STATE))
-    R = np.zeros((n, 3, 3))
-    angles = np.zeros((n, 3))
-    acc_meas = np.zeros((n, 6))
-    work = np.zeros((n, WORK_SIZE))
-    B = np.zeros((n, 4, 4))
-    work45 = np.zeros((n, 4, 5))
-    u_cmd = np.zeros(4)
-    ref = np.zeros(18)
-    wp = np.zeros(9)
-    n_rec = np.zeros(n, dtype=np.int64)
     for b in range(n):
         active[b] = True
+        n_rec[b] = 0
+        for i in range(U0.shape[1]):
+            U[b, i] = U0[b, i]
         init_metrics(metrics[b])
         _gather(S, b, x[b])
         quat_to_rot(x[b, X_QUAT : X_QUAT + 4], R[b])

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from heliafc._jit import jit
+from heliafc._jit import jit_unmanaged
 from heliafc.control.controllers.dispatch import (
     controller_measure,
     controller_output,
@@ -69,10 +69,10 @@ from heliafc.sim.kernel_layout import (
 from heliafc.sim.reference import reference_at
 from heliafc.sim.rk4_step import state_rotation
 
-__all__ = ["run_kernel"]
+__all__ = ["continuous_scratch", "kernel_scratch", "run_continuous", "run_kernel"]
 
 
-@jit
+@jit_unmanaged
 def _closed_loop_rhs(
     t: float,
     X: np.ndarray,
@@ -120,7 +120,29 @@ def _closed_loop_rhs(
     return True
 
 
-@jit
+def continuous_scratch(x0: np.ndarray, xc0: np.ndarray, u0: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The working arrays of :func:`run_continuous`: [plant state, controller state] and the
+    inputs (from the initial ones), then the scratch of the step and the controller."""
+    n = x0.shape[0] + xc0.shape[0]
+    return (
+        np.concatenate([x0, xc0]),
+        u0.copy(),
+        np.zeros((4, n)),  # RK4 stage derivatives
+        np.zeros(n),  # stage state
+        np.zeros(9),  # disturbance sums
+        np.zeros((3, 3)),
+        np.zeros((4, 4)),
+        np.zeros((4, 5)),
+        np.zeros(WORK_SIZE),
+        np.zeros(4),  # commanded inputs
+        np.zeros(4),  # inputs at the inner RK4 stages
+        np.zeros(18),  # reference
+        np.zeros(6),  # accelerations
+        np.zeros(6),  # measured accelerations
+    )
+
+
+@jit_unmanaged
 def run_continuous(
     P: np.ndarray,
     Pc: np.ndarray,
@@ -138,27 +160,14 @@ def run_continuous(
     xc0: np.ndarray,
     out: np.ndarray,
     metrics: np.ndarray,
+    scratch: tuple[np.ndarray, ...],
 ) -> tuple[int, float, int]:
     """Continuous mode: the controller at every RK4 stage, its state integrated with the
-    plant's; ``noise[k]`` held over the stages of step k."""
+    plant's; ``noise[k]`` held over the stages of step k. ``scratch``:
+    :func:`continuous_scratch` of the run (compiled without reference counting)."""
     n_steps, record_every = opts[O_STEPS], opts[O_RECORD]
     nX = N_STATE + xc0.shape[0]
-    X = np.zeros(nX)
-    X[0:N_STATE] = x0
-    X[N_STATE:] = xc0
-    ks = np.zeros((4, nX))
-    Xs = np.zeros(nX)
-    wp = np.zeros(9)
-    R = np.zeros((3, 3))
-    B = np.zeros((4, 4))
-    work45 = np.zeros((4, 5))
-    work = np.zeros(WORK_SIZE)
-    u_cmd = np.zeros(4)
-    u = u0.copy()
-    u_stage = np.zeros(4)  # inputs at the inner RK4 stages
-    ref = np.zeros(18)
-    acc = np.zeros(6)
-    acc_meas = np.zeros(6)
+    X, u, ks, Xs, wp, R, B, work45, work, u_cmd, u_stage, ref, acc, acc_meas = scratch
     init_metrics(metrics)
     n_rec = 0
     status = ST_OK
@@ -250,7 +259,27 @@ def run_continuous(
     return status, t, n_rec
 
 
-@jit
+def kernel_scratch(x0: np.ndarray, xc0: np.ndarray, u0: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The working arrays of :func:`run_kernel`: the state, controller state and inputs
+    (copies of the initial ones), then the scratch of the step and the controller."""
+    return (
+        x0.copy(),
+        xc0.copy(),
+        u0.copy(),
+        np.zeros((4, N_STATE)),  # RK4 stage derivatives
+        np.zeros(N_STATE),  # stage state
+        np.zeros(9),  # disturbance sums
+        np.zeros((3, 3)),
+        np.zeros((4, 4)),
+        np.zeros((4, 5)),
+        np.zeros(WORK_SIZE),
+        np.zeros(4),  # commanded inputs
+        np.zeros(18),  # reference
+        np.zeros(6),  # measured accelerations
+    )
+
+
+@jit_unmanaged
 def run_kernel(
     P: np.ndarray,
     Pc: np.ndarray,
@@ -268,9 +297,11 @@ def run_kernel(
     xc0: np.ndarray,
     out: np.ndarray,
     metrics: np.ndarray,
+    scratch: tuple[np.ndarray, ...],
 ) -> tuple[int, float, int]:
     """Simulate one sampled closed-loop run; returns (status, time of the end, rows
-    recorded).
+    recorded). ``scratch``: :func:`kernel_scratch` of the run's ``x0``, ``xc0`` and ``u0``
+    (compiled without reference counting, the loop allocates nothing).
 
     Every ``opts[O_SPS]`` RK4 steps the controller measures the
     accelerations (plant right-hand side at the held inputs plus the sample's
@@ -281,19 +312,7 @@ def run_kernel(
     """
     saturate = opts[O_SATURATE] != 0
     n_steps, sps = opts[O_STEPS], opts[O_SPS]
-    X = x0.copy()
-    xc = xc0.copy()
-    ks = np.zeros((4, N_STATE))
-    Xs = np.zeros(N_STATE)
-    wp = np.zeros(9)
-    R = np.zeros((3, 3))
-    B = np.zeros((4, 4))
-    work45 = np.zeros((4, 5))
-    work = np.zeros(WORK_SIZE)
-    u_cmd = np.zeros(4)
-    u = u0.copy()
-    ref = np.zeros(18)
-    acc_meas = np.zeros(6)
+    X, xc, u, ks, Xs, wp, R, B, work45, work, u_cmd, ref, acc_meas = scratch
     init_metrics(metrics)
     plant_kind, rotor_kind, record_every = opts[O_PLANT], opts[O_ROTOR], opts[O_RECORD]
     h = sps * dt

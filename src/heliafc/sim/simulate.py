@@ -10,7 +10,7 @@ from heliafc.params import Helicopter
 from heliafc.sim import kernel_layout as L
 from heliafc.sim.config import SimConfig
 from heliafc.sim.devices_loop import run_devices
-from heliafc.sim.kernel import run_continuous, run_kernel
+from heliafc.sim.kernel import continuous_scratch, kernel_scratch, run_continuous, run_kernel
 from heliafc.sim.python_controller import simulate_python
 from heliafc.sim.result import Result, make_result
 from heliafc.sim.run_inputs import MAX_RECORDED_ROWS, MAX_STEPS, RunInputs, steps
@@ -101,10 +101,12 @@ def run_prepared(config: SimConfig, run: RunInputs, data: ControllerData) -> Res
         status, t_end, n_done = devices(*args, run.dev, run.dev_noise)
     elif run.continuous:
         continuous: Any = run_continuous
-        status, t_end, n_done = continuous(*args)
+        scratch = continuous_scratch(run.x0, data.state, data.initial_inputs)
+        status, t_end, n_done = continuous(*args, scratch)
     else:
         kernel: Any = run_kernel
-        status, t_end, n_done = kernel(*args)
+        scratch = kernel_scratch(run.x0, data.state, data.initial_inputs)
+        status, t_end, n_done = kernel(*args, scratch)
     return make_result(
         config, int(status), float(t_end), run.out[:n_done], run.metrics, run.recorded_wind(n_done)
     )
