@@ -120,26 +120,28 @@ def _closed_loop_rhs(
     return True
 
 
-def continuous_scratch(x0: np.ndarray, xc0: np.ndarray, u0: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The working arrays of :func:`run_continuous`: [plant state, controller state] and the
-    inputs (from the initial ones), then the scratch of the step and the controller."""
-    n = x0.shape[0] + xc0.shape[0]
+def _loop_scratch(n: int) -> tuple[np.ndarray, ...]:
+    """The scratch both loops share, for a state of ``n``: RK4 stage derivatives, stage state,
+    disturbance sums, R, the controller's B, work45 and work, the commanded inputs."""
     return (
-        np.concatenate([x0, xc0]),
-        u0.copy(),
-        np.zeros((4, n)),  # RK4 stage derivatives
-        np.zeros(n),  # stage state
-        np.zeros(9),  # disturbance sums
+        np.zeros((4, n)),
+        np.zeros(n),
+        np.zeros(9),
         np.zeros((3, 3)),
         np.zeros((4, 4)),
         np.zeros((4, 5)),
         np.zeros(WORK_SIZE),
-        np.zeros(4),  # commanded inputs
-        np.zeros(4),  # inputs at the inner RK4 stages
-        np.zeros(18),  # reference
-        np.zeros(6),  # accelerations
-        np.zeros(6),  # measured accelerations
+        np.zeros(4),
     )
+
+
+def continuous_scratch(x0: np.ndarray, xc0: np.ndarray, u0: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The working arrays of :func:`run_continuous`: [plant state, controller state] and the
+    inputs (from the initial ones), :func:`_loop_scratch`, then the inputs at the inner RK4
+    stages, the reference, the accelerations and the measured accelerations."""
+    X = np.concatenate([x0, xc0])
+    tail = (np.zeros(4), np.zeros(18), np.zeros(6), np.zeros(6))
+    return (X, u0.copy(), *_loop_scratch(X.shape[0]), *tail)
 
 
 @jit_unmanaged
@@ -261,22 +263,9 @@ def run_continuous(
 
 def kernel_scratch(x0: np.ndarray, xc0: np.ndarray, u0: np.ndarray) -> tuple[np.ndarray, ...]:
     """The working arrays of :func:`run_kernel`: the state, controller state and inputs
-    (copies of the initial ones), then the scratch of the step and the controller."""
-    return (
-        x0.copy(),
-        xc0.copy(),
-        u0.copy(),
-        np.zeros((4, N_STATE)),  # RK4 stage derivatives
-        np.zeros(N_STATE),  # stage state
-        np.zeros(9),  # disturbance sums
-        np.zeros((3, 3)),
-        np.zeros((4, 4)),
-        np.zeros((4, 5)),
-        np.zeros(WORK_SIZE),
-        np.zeros(4),  # commanded inputs
-        np.zeros(18),  # reference
-        np.zeros(6),  # measured accelerations
-    )
+    (copies of the initial ones), :func:`_loop_scratch`, then the reference and the measured
+    accelerations."""
+    return (x0.copy(), xc0.copy(), u0.copy(), *_loop_scratch(N_STATE), np.zeros(18), np.zeros(6))
 
 
 @jit_unmanaged
