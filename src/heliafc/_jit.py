@@ -115,7 +115,7 @@ def jit_unmanaged(func: F) -> F:
     that allocates nothing and keeps no array past its call, every array coming from the
     caller, who holds them for the call. Each array a numba-inlined callee receives
     otherwise costs an atomic increment and decrement of its reference count
-    (docs/architecture.md, "The batched kernel")."""
+    (docs/architecture.md, "The per-run kernel")."""
     options: dict[str, Any] = {"_nrt": False} if UNMANAGED else {}
     with _cache_dir():
         compiled: Any = njit(cache=True, error_model="numpy", **options)(func)
