@@ -124,11 +124,128 @@ def _store_stage(S: np.ndarray, j: int) -> None:
             S[k + (6 + i) * LANES + b] = S[(B_OUT + 6 + i) * LANES + b]
 
 
+@jit_unmanaged
+def _measure_lanes(
+    S: np.ndarray,
+    PL: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    air: Any,
+    dist: np.ndarray,
+    t: float,
+    wp: np.ndarray,
+    active: np.ndarray,
+    n: int,
+) -> None:
+    """The right-hand side of every run at its state and held inputs (the measurement at a
+    sample): the outputs rows of the buffer."""
+    for i in range(N_STATE * LANES):
+        S[B_XS * LANES + i] = S[B_X * LANES + i]
+    _rhs(S, PL, plant_kind, rotor_kind, air, disturbance_tuple(dist, t, wp), active, n)
+
+
+@jit_unmanaged
+def _rk4_lanes(
+    S: np.ndarray,
+    PL: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    air: Any,
+    dist: np.ndarray,
+    dt: float,
+    t: float,
+    wp: np.ndarray,
+    active: np.ndarray,
+    n: int,
+) -> None:
+    """One RK4 step of every run from ``t`` with its inputs held
+    (:func:`heliafc.sim.advance.rk4_held`), and the quaternions normalized."""
+    for j in range(4):
+        if j == 0:
+            ts, c = t, 0.0
+            for i in range(N_STATE * LANES):
+                S[B_XS * LANES + i] = S[B_X * LANES + i]
+        else:
+            c = 1.0 if j == 3 else 0.5
+            kp = (B_K + (j - 1) * N_STATE) * LANES
+            for i in range(N_STATE * LANES):
+                S[B_XS * LANES + i] = S[B_X * LANES + i] + c * dt * S[kp + i]
+            ts = t + c * dt
+        if j != 2:  # stages 1 and 2 share their time
+            d = disturbance_tuple(dist, ts, wp)
+        _rhs(S, PL, plant_kind, rotor_kind, air, d, active, n)
+        _store_stage(S, j)
+    k0, k1 = B_K * LANES, (B_K + N_STATE) * LANES
+    k2, k3 = (B_K + 2 * N_STATE) * LANES, (B_K + 3 * N_STATE) * LANES
+    for i in range(N_STATE * LANES):
+        S[B_X * LANES + i] += dt / 6.0 * (S[k0 + i] + 2.0 * S[k1 + i] + 2.0 * S[k2 + i] + S[k3 + i])
+    for b in range(LANES):  # heliafc.sim.advance.normalize_quat
+        q = (B_X + X_QUAT) * LANES + b
+        nq = math.sqrt(
+            S[q] ** 2 + S[q + LANES] ** 2 + S[q + 2 * LANES] ** 2 + S[q + 3 * LANES] ** 2
+        )
+        if nq > 0.0:
+            for i in range(4):
+                S[q + i * LANES] /= nq
+
+
 @jit_inline
 def _gather(S: np.ndarray, b: int, x: np.ndarray) -> None:
     """The state of run ``b`` into ``x``."""
     for i in range(N_STATE):
         x[i] = S[(B_X + i) * LANES + b]
+
+
+@jit_unmanaged
+def _record_lanes(
+    k: int,
+    t: float,
+    x: np.ndarray,
+    U: np.ndarray,
+    acc_meas: np.ndarray,
+    ref: np.ndarray,
+    angles: np.ndarray,
+    record_every: int,
+    out: np.ndarray,
+    metrics: np.ndarray,
+    n_rec: np.ndarray,
+    active: np.ndarray,
+    n: int,
+) -> None:
+    """The metrics and the recording of step ``k`` of every active run."""
+    for b in range(n):
+        if active[b]:
+            n_rec[b] = record_at(
+                k, t, x[b], U[b], acc_meas[b], ref, angles[b, 0], angles[b, 1], angles[b, 2],
+                record_every, out[b], metrics[b], n_rec[b],
+            )  # fmt: skip
+
+
+@jit_unmanaged
+def _check_lanes(
+    S: np.ndarray,
+    t_next: float,
+    x: np.ndarray,
+    R: np.ndarray,
+    angles: np.ndarray,
+    active: np.ndarray,
+    result: np.ndarray,
+    n: int,
+) -> int:
+    """The envelope checks of every active run after a step (its state, ``R`` and Euler
+    angles gathered from the buffer); the runs that end there drop out. Returns how many."""
+    ended = 0
+    for b in range(n):
+        if not active[b]:
+            continue
+        _gather(S, b, x[b])
+        status, angles[b, 0], angles[b, 1], angles[b, 2] = check_angles(x[b], R[b])
+        if status != ST_OK:
+            active[b] = False
+            ended += 1
+            result[b, R_STATUS] = status
+            result[b, R_T_END] = t_next
+    return ended
 
 
 def batch_scratch(n: int) -> tuple[np.ndarray, ...]:
@@ -212,9 +329,7 @@ def run_batch_kernel(
         t = k * dt
         reference_at(ref0, ref_sines, t, ref)
         if k % sps == 0 and k < n_steps:
-            for i in range(N_STATE * LANES):
-                S[B_XS * LANES + i] = S[B_X * LANES + i]
-            _rhs(S, PL, plant_kind, rotor_kind, air, disturbance_tuple(dist, t, wp), active, n)
+            _measure_lanes(S, PL, plant_kind, rotor_kind, air, dist, t, wp, active, n)
             for b in range(n):
                 if not active[b]:
                     continue
@@ -236,54 +351,13 @@ def run_batch_kernel(
                     continue
                 saturate_inputs(PL[b], saturate, u_cmd, U[b])
             _set_inputs(S, U, n)
-        for b in range(n):
-            if active[b]:
-                n_rec[b] = record_at(
-                    k, t, x[b], U[b], acc_meas[b], ref, angles[b, 0], angles[b, 1],
-                    angles[b, 2], record_every, out[b], metrics[b], n_rec[b],
-                )  # fmt: skip
+        _record_lanes(
+            k, t, x, U, acc_meas, ref, angles, record_every, out, metrics, n_rec, active, n
+        )
         if k == n_steps or n_left == 0:
             break
-        # one RK4 step of every run with its inputs held (heliafc.sim.advance.rk4_held)
-        for j in range(4):
-            if j == 0:
-                ts, c = t, 0.0
-                for i in range(N_STATE * LANES):
-                    S[B_XS * LANES + i] = S[B_X * LANES + i]
-            else:
-                c = 1.0 if j == 3 else 0.5
-                kp = (B_K + (j - 1) * N_STATE) * LANES
-                for i in range(N_STATE * LANES):
-                    S[B_XS * LANES + i] = S[B_X * LANES + i] + c * dt * S[kp + i]
-                ts = t + c * dt
-            if j != 2:  # stages 1 and 2 share their time
-                d = disturbance_tuple(dist, ts, wp)
-            _rhs(S, PL, plant_kind, rotor_kind, air, d, active, n)
-            _store_stage(S, j)
-        k0, k1 = B_K * LANES, (B_K + N_STATE) * LANES
-        k2, k3 = (B_K + 2 * N_STATE) * LANES, (B_K + 3 * N_STATE) * LANES
-        for i in range(N_STATE * LANES):
-            S[B_X * LANES + i] += (
-                dt / 6.0 * (S[k0 + i] + 2.0 * S[k1 + i] + 2.0 * S[k2 + i] + S[k3 + i])
-            )
-        for b in range(LANES):  # heliafc.sim.advance.normalize_quat
-            q = (B_X + X_QUAT) * LANES + b
-            nq = math.sqrt(
-                S[q] ** 2 + S[q + LANES] ** 2 + S[q + 2 * LANES] ** 2 + S[q + 3 * LANES] ** 2
-            )
-            if nq > 0.0:
-                for i in range(4):
-                    S[q + i * LANES] /= nq
-        for b in range(n):
-            if not active[b]:
-                continue
-            _gather(S, b, x[b])
-            status, angles[b, 0], angles[b, 1], angles[b, 2] = check_angles(x[b], R[b])
-            if status != ST_OK:
-                active[b] = False
-                n_left -= 1
-                result[b, R_STATUS] = status
-                result[b, R_T_END] = (k + 1) * dt
+        _rk4_lanes(S, PL, plant_kind, rotor_kind, air, dist, dt, t, wp, active, n)
+        n_left -= _check_lanes(S, (k + 1) * dt, x, R, angles, active, result, n)
     for b in range(n):
         if active[b]:
             result[b, R_T_END] = n_steps * dt

@@ -19,8 +19,9 @@ Per step k (time t = k dt):
    outputs at t (the inputs the plant gets); the anti-alias filter's step;
 3. the other RK4 stages, each with the delayed command of its own time.
 
-Parts 2 and 3, inlined into their callers: :func:`record_devices` (the first
-stage, metrics, recording) and :func:`step_devices` (the filter's step and
+Parts 2 and 3 are each compiled once, without reference counting, and shared by
+every controller's loop (docs/architecture.md, "Compile time"): :func:`record_devices`
+(the first stage, metrics, recording) and :func:`step_devices` (the filter's step and
 :func:`extended_step`). :mod:`heliafc.sim.devices_advance` drives them around a
 controller outside the kernel (a controller written in Python, a learning
 agent), with part 1 as :func:`heliafc.sim.devices_advance.sample_measure`: the
@@ -35,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
+from heliafc._jit import jit, jit_inline, jit_unmanaged
 from heliafc.control.controllers.dispatch import controller_update
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.air import stage_wind
@@ -136,7 +137,7 @@ def extended_step(
     return check_state(X, R)
 
 
-@jit_inline
+@jit_unmanaged
 def record_devices(
     P: np.ndarray,
     plant_kind: int,
@@ -179,7 +180,7 @@ def record_devices(
     )
 
 
-@jit_inline
+@jit_unmanaged
 def step_devices(
     P: np.ndarray,
     plant_kind: int,

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
+from heliafc._jit import jit, jit_inline, jit_unmanaged
 from heliafc.model.air import stage_wind
 from heliafc.model.layout import N_STATE, X_QUAT
 from heliafc.model.loads import flap_trig
@@ -74,7 +74,7 @@ def normalize_quat(x: np.ndarray) -> None:
             x[i] /= n
 
 
-@jit_inline
+@jit_unmanaged
 def rk4_held(
     P: np.ndarray,
     plant_kind: int,
@@ -149,7 +149,7 @@ def plant_step(
     return check_state(X, R)
 
 
-@jit_inline
+@jit_unmanaged
 def measure_accel(
     P: np.ndarray,
     opts: np.ndarray,
