@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
+from heliafc._jit import jit, jit_unmanaged
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
 from heliafc.model.loads import design_loads4
 
@@ -15,7 +15,7 @@ __all__ = ["estimate_disturbance", "estimate_disturbance_s"]
 F7 = tuple[float, float, float, float, float, float, float]
 
 
-@jit_inline
+@jit_unmanaged
 def estimate_disturbance_s(
     P: np.ndarray,
     acc: np.ndarray,

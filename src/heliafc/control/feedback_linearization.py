@@ -4,8 +4,9 @@ Outputs y = [x, y, z, psi]; inputs [T_M'', L, M, N]; the main-rotor thrust
 T_M and its rate are controller states. Eq. (17): [p^(4); psi''] = A + B u
 with A1, A2, B1, B2 of Eq. (18); Eq. (19) inverts B.
 
-The compiled control laws call the scalar forms (``*_s``: scalars in, a tuple
-out, inlined), which spare the per-sample calls with array arguments; the array
+The compiled control laws call the scalar forms (``*_s``: scalars and the few
+arrays they read in, a tuple out; compiled once and shared by every controller
+that uses them, docs/architecture.md "Compile time"); the array
 forms (:func:`error_states`, :func:`fl_terms`, :func:`solve4`) wrap them with
 the same arithmetic, for callers with arrays.
 """
@@ -16,7 +17,7 @@ import math
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
+from heliafc._jit import jit, jit_unmanaged
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
 
 __all__ = [
@@ -63,7 +64,7 @@ def wrap_angle(a: float) -> float:
     return y % (2.0 * math.pi) - math.pi
 
 
-@jit_inline
+@jit_unmanaged
 def fl_terms_s(
     P: np.ndarray,
     R: np.ndarray,
@@ -323,7 +324,7 @@ def solve4(B: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) ->
     return ok
 
 
-@jit_inline
+@jit_unmanaged
 def error_states_s(
     P: np.ndarray,
     x: np.ndarray,

@@ -1,6 +1,6 @@
 """Simplified inverse aerodynamics, Eq. (31).
 
-:func:`inverse_aero_s` (scalars in, a tuple out, inlined) serves the compiled
+:func:`inverse_aero_s` (scalars in, a tuple out, compiled once) serves the compiled
 control laws; :func:`inverse_aero` writes the same values into an array. The forward
 map, Eq. (30), is :func:`heliafc.model.loads.design_loads4`.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from heliafc._jit import jit, jit_inline
+from heliafc._jit import jit, jit_unmanaged
 from heliafc.model.layout import (
     S_L1,
     S_L2,
@@ -31,7 +31,7 @@ from heliafc.model.layout import (
 __all__ = ["inverse_aero", "inverse_aero_s"]
 
 
-@jit_inline
+@jit_unmanaged
 def inverse_aero_s(
     P: np.ndarray, TM: float, L: float, M: float, N: float
 ) -> tuple[float, float, float, float]:
