@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from heliafc.control import gains, hinf
+from heliafc.control import gains, gains_report, hinf
 from heliafc.control.hinf import (
     bounded_real_certificate,
     closed_loop,
@@ -312,7 +312,7 @@ def test_gain_file_per_axis_and_errors(tmp_path: Path) -> None:
 
 
 def test_summary_report_runs() -> None:
-    text, synth = gains.summary_report(certificate=False, counter_examples=True)
+    text, synth = gains_report.summary_report(certificate=False, counter_examples=True)
     assert text.count("Theorem 1: PASS") == 4
     assert text.count("Theorem 1: FAIL") == len(gains.COUNTER_EXAMPLES)
     assert synth.K1.shape == (3, 12) and synth.K2.shape == (1, 2)

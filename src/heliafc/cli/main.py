@@ -196,6 +196,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_synth(args: argparse.Namespace) -> int:
     from heliafc.control import gains as gain_files
+    from heliafc.control.gains_report import summary_report
 
     extra = None
     if args.verify:
@@ -205,9 +206,7 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         except gain_files.GainFileError as exc:
             raise UsageError(str(exc)) from None
     try:
-        text, synthesized = gain_files.summary_report(
-            gamma=args.gamma, objective=args.objective, extra=extra
-        )
+        text, synthesized = summary_report(gamma=args.gamma, objective=args.objective, extra=extra)
     except RuntimeError as exc:
         print(f"heliafc synth: {exc}", file=sys.stderr)
         return 1

@@ -70,11 +70,11 @@ def _trim(h: Helicopter) -> str:
 def _design_report(h: Helicopter) -> str:
     """The text of ``python -m heliafc.control.gains`` (design model constants only:
     the helicopter is not used), as a fenced block."""
-    from heliafc.control import gains
+    from heliafc.control import gains_report
 
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
-        gains.main()
+        gains_report.main()
     return "```\n" + buffer.getvalue().rstrip("\n") + "\n```"
 
 
