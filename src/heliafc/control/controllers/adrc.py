@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from heliafc._jit import jit_inline
+from heliafc._jit import jit_inline, jit_unmanaged
 from heliafc.control.controllers.hinf import C_K2, fl_law, put_inputs, thrust_update, trig
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.feedback_linearization import error_states_s, wrap_angle
@@ -80,7 +80,7 @@ def _predict(cp: np.ndarray, o_ad: int, o_bd: int, m: int, xc: np.ndarray, oz: i
         xc[oz + i] = work[_W_Z + i]
 
 
-@jit_inline
+@jit_unmanaged
 def _applied_correction(
     Pc: np.ndarray, cp: np.ndarray, xc: np.ndarray, u_applied: np.ndarray
 ) -> None:
