@@ -304,9 +304,3 @@ COUNTER_EXAMPLES: dict[str, tuple[str, FloatArray]] = {
     "yaw, K = [-0.5, -0.8]: shifted loop not Hurwitz": ("yaw", _ro(np.array([[-0.5, -0.8]]))),
     "yaw, K = [-2, -1.2]: shifted Hurwitz, norm > 1": ("yaw", _ro(np.array([[-2.0, -1.2]]))),
 }
-
-
-if __name__ == "__main__":
-    from heliafc.control.gains_report import main
-
-    main()

@@ -1,7 +1,7 @@
 """The design report of the gains: the paper's and synthesized gains verified (Theorem 1),
 their DC errors (Eq. 56), the counter-examples and the prefilters' DC rejection (Eq. 64).
 
-``heliafc synth`` prints :func:`summary_report`; ``python -m heliafc.control.gains`` prints
+``heliafc synth`` prints :func:`summary_report`; ``python -m heliafc.control.gains_report`` prints
 :func:`main`'s full report (the numbers quoted in docs/control.md).
 
 References
@@ -35,7 +35,7 @@ def summary_report(
 ) -> tuple[str, GainSet]:
     """Verify the paper's gains, synthesize new ones, and format everything.
 
-    This is what ``heliafc synth`` prints; ``python -m heliafc.control.gains``
+    This is what ``heliafc synth`` prints; ``python -m heliafc.control.gains_report``
     prints it with the counter-examples and the DC gains (the numbers quoted in
     docs/control.md).
 
@@ -118,10 +118,14 @@ def _prefilter_lines() -> list[str]:
 
 
 def main() -> None:
-    """Print the full design report (``python -m heliafc.control.gains``)."""
+    """Print the full design report (``python -m heliafc.control.gains_report``)."""
     text, _ = summary_report(counter_examples=True)
     print(text)
     print("== prefilters: (Theta + Delta)/Delta at s = 0 ==")
     print("\n".join(_prefilter_lines()))
     flipped = Prefilter(PRINTED_EQ69_PREFILTER.den, -PRINTED_EQ69_PREFILTER.gain)
     print(f"  yaw Delta3, Eq. (69) as printed (v~2 = -xi): DC of (64) = {flipped.dc_rejection:g}")
+
+
+if __name__ == "__main__":
+    main()

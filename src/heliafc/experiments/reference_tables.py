@@ -68,7 +68,7 @@ def _trim(h: Helicopter) -> str:
 
 
 def _design_report(h: Helicopter) -> str:
-    """The text of ``python -m heliafc.control.gains`` (design model constants only:
+    """The text of ``python -m heliafc.control.gains_report`` (design model constants only:
     the helicopter is not used), as a fenced block."""
     from heliafc.control import gains_report
 
