@@ -1,8 +1,8 @@
 """The design report of the gains: the paper's and synthesized gains verified (Theorem 1),
 their DC errors (Eq. 56), the counter-examples and the prefilters' DC rejection (Eq. 64).
 
-``heliafc synth`` prints :func:`summary_report`; ``python -m heliafc.control.gains_report`` prints
-:func:`main`'s full report (the numbers quoted in docs/control.md).
+``heliafc synth`` prints :func:`summary_report`; ``python -m heliafc.control.gains_report``
+prints :func:`main`'s full report (the numbers quoted in docs/control.md).
 
 References
 ----------
