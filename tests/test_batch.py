@@ -182,9 +182,14 @@ def test_series_runs_are_recomputed_by_the_scalar_rotor() -> None:
 
 
 def test_vectorization_report_counts_packed_arithmetic() -> None:
+    """The plant's right-hand side and the hinf / afc_hinf control law and estimate each
+    compile to packed arithmetic across the runs (on a machine with AVX2)."""
     report = vectorization_report()
     assert report["lanes"] == LANES
-    assert report["packed"] + report["scalar"] > 100
+    names = [f["function"].rsplit(".", 1)[1] for f in report["functions"]]
+    assert names == ["lanes_full_bemt", "lanes_estimate", "lanes_fl_law"]
+    for f in report["functions"]:
+        assert f["packed"] + f["scalar"] > 100, f
     cpuinfo = Path("/proc/cpuinfo")
     if cpuinfo.exists() and " avx2" in cpuinfo.read_text():
         assert report["vectorized"], report

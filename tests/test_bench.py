@@ -497,7 +497,8 @@ def test_vectorization_report_is_passed_on_or_said_missing(monkeypatch: pytest.M
         "available": False,
         "reason": "heliafc.sim.batch has no vectorization_report",
     }
-    report = {"packed": 120, "scalar": 7, "verdict": "vectorized"}
+    row = {"function": "heliafc.sim.batch_lanes.lanes_full_bemt", "packed": 120, "scalar": 7}
+    report = {"lanes": 8, "functions": [{**row, "vectorized": True}], "vectorized": True}
     monkeypatch.setattr(batch, "vectorization_report", lambda: report, raising=False)
     assert vectorization() == {"available": True, **report}
     setup = {"simulate": {"best_s": 1.0}, "prepare": {"best_s": 0.1}, "noise": {"best_s": 0.05}}
@@ -517,7 +518,8 @@ def test_vectorization_report_is_passed_on_or_said_missing(monkeypatch: pytest.M
         }
     }
     text = "\n".join(campaign_section(res))
-    assert "| verdict | vectorized |" in text and "| packed | 120 |" in text
+    assert "| heliafc.sim.batch_lanes.lanes_full_bemt | 120 | 7 | True |" in text
+    assert "every loop vectorized: True" in text
     res["campaign"]["vectorization"] = missing
     assert "not available: heliafc.sim.batch has no vectorization_report." in (
         "\n".join(campaign_section(res))

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from heliafc.control.controllers.afc_prefilter import affine_rows, dot3
-from heliafc.control.feedback_linearization import solve4, solve4_s
+from heliafc.control.solve4 import solve4, solve4_s
 from heliafc.model.inverse_aero import inverse_aero_s
 from heliafc.model.layout import pack_params
 from heliafc.model.loads import design_loads4

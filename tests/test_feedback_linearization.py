@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from heliafc.control.feedback_linearization import fl_terms, solve4, wrap_angle
+from heliafc.control.feedback_linearization import fl_terms, wrap_angle
+from heliafc.control.solve4 import solve4
 from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.layout import pack_params
 from heliafc.model.plant import design_loads

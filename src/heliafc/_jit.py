@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import importlib
 import os
+import types
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -28,7 +29,7 @@ from typing import Any, TypeVar
 from numba import __version__ as numba_version
 from numba import njit
 
-__all__ = ["CACHE_DIR", "jit", "jit_inline", "jit_unmanaged"]
+__all__ = ["CACHE_DIR", "inline_twin", "jit", "jit_inline", "jit_unmanaged"]
 
 F = TypeVar("F")
 
@@ -120,3 +121,34 @@ def jit_unmanaged(func: F) -> F:
     with _cache_dir():
         compiled: Any = njit(cache=True, error_model="numpy", **options)(func)
     return compiled
+
+
+_TWINS: dict[int, Any] = {}
+
+
+def inline_twin(func: Any) -> Any:
+    """The compiled function ``func`` once more, inlined into its callers by numba, with
+    every compiled heliafc function it calls replaced by its own twin (recursively).
+
+    The same source and arithmetic, for the loops over the runs of a batch: LLVM vectorizes
+    a loop only when it sees no call inside, and a function compiled once
+    (:func:`jit_unmanaged`) is a call (docs/architecture.md, "The batched kernel"). A twin
+    is not cached itself: it is compiled into the function it is inlined into, which is.
+    Under ``NUMBA_DISABLE_JIT=1`` it is ``func`` (plain Python).
+    """
+    py = getattr(func, "py_func", None)
+    if py is None:
+        return func
+    twin = _TWINS.get(id(func))
+    if twin is None:
+        scope = dict(py.__globals__)
+        for name in py.__code__.co_names:
+            callee: Any = scope.get(name)
+            source = getattr(callee, "py_func", None)
+            if callee is not func and getattr(source, "__module__", "").startswith("heliafc."):
+                scope[name] = inline_twin(callee)
+        clone = types.FunctionType(py.__code__, scope, py.__name__, py.__defaults__, py.__closure__)
+        clone.__qualname__, clone.__doc__ = py.__qualname__, py.__doc__
+        twin = njit(error_model="numpy", inline="always")(clone)
+        _TWINS[id(func)] = twin
+    return twin

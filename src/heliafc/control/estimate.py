@@ -9,17 +9,19 @@ import numpy as np
 from heliafc._jit import jit, jit_unmanaged
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
 from heliafc.model.loads import design_loads4
+from heliafc.model.rigid_body import rot_tuple
 
 __all__ = ["estimate_disturbance", "estimate_disturbance_s"]
 
 F7 = tuple[float, float, float, float, float, float, float]
+F9 = tuple[float, float, float, float, float, float, float, float, float]
 
 
 @jit_unmanaged
 def estimate_disturbance_s(
     P: np.ndarray,
     acc: np.ndarray,
-    R: np.ndarray,
+    Rt: F9,
     sph: float,
     cph: float,
     cth: float,
@@ -29,8 +31,9 @@ def estimate_disturbance_s(
     TM: float,
     u_applied: np.ndarray,
 ) -> F7:
-    """[Delta1 (3), Delta2 (3), Delta3] of :func:`estimate_disturbance` from sin, cos of
-    the roll, cos of the pitch and the body rates (p, q, r); the same arithmetic."""
+    """[Delta1 (3), Delta2 (3), Delta3] of :func:`estimate_disturbance` from R row by row
+    (``Rt``), sin, cos of the roll, cos of the pitch and the body rates (p, q, r); the same
+    arithmetic."""
     m = P[P_M]
     Ixx, Iyy, Izz = P[P_IXX], P[P_IYY], P[P_IZZ]
     TMs, Ls, Ms, Ns = design_loads4(P, u_applied[0], u_applied[1], u_applied[2], u_applied[3])
@@ -39,12 +42,12 @@ def estimate_disturbance_s(
     dwz = acc[5] - (Ns - (Iyy - Ixx) * p * q) / Izz
     sec = 1.0 / cth
     return (
-        acc[0] + TMs * R[0, 2] / m,  # Eq. (62), (28)
-        acc[1] + TMs * R[1, 2] / m,
-        acc[2] + TMs * R[2, 2] / m - P[P_G],
-        -TM * (R[0, 0] * dwy - R[0, 1] * dwx) / m,  # Eq. (34), Delta2
-        -TM * (R[1, 0] * dwy - R[1, 1] * dwx) / m,
-        -TM * (R[2, 0] * dwy - R[2, 1] * dwx) / m,
+        acc[0] + TMs * Rt[2] / m,  # Eq. (62), (28)
+        acc[1] + TMs * Rt[5] / m,
+        acc[2] + TMs * Rt[8] / m - P[P_G],
+        -TM * (Rt[0] * dwy - Rt[1] * dwx) / m,  # Eq. (34), Delta2
+        -TM * (Rt[3] * dwy - Rt[4] * dwx) / m,
+        -TM * (Rt[6] * dwy - Rt[7] * dwx) / m,
         sph * sec * dwy + cph * sec * dwz,  # Eq. (34), Delta3
     )
 
@@ -79,7 +82,17 @@ def estimate_disturbance(
     ``work`` (4 floats) is not used (kept for the callers that pass a scratch).
     """
     d = estimate_disturbance_s(
-        P, acc, R, math.sin(phi), math.cos(phi), math.cos(theta), w[0], w[1], w[2], TM, u_applied
+        P,
+        acc,
+        rot_tuple(R),
+        math.sin(phi),
+        math.cos(phi),
+        math.cos(theta),
+        w[0],
+        w[1],
+        w[2],
+        TM,
+        u_applied,
     )
     for i in range(7):
         delta[i] = d[i]

@@ -11,14 +11,17 @@ import math
 
 import numpy as np
 
-from heliafc._jit import jit
+from heliafc._jit import jit, jit_inline
 
 __all__ = [
     "euler_from_rot",
     "euler_to_quat",
     "quat_to_rot",
     "rot_from_quat",
+    "rot_tuple",
 ]
+
+F9 = tuple[float, float, float, float, float, float, float, float, float]
 
 
 @jit
@@ -33,6 +36,13 @@ def rot_from_quat(q0: float, q1: float, q2: float, q3: float, R: np.ndarray) -> 
     R[2, 0] = 2.0 * (q1 * q3 - q0 * q2)
     R[2, 1] = 2.0 * (q2 * q3 + q0 * q1)
     R[2, 2] = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+
+
+@jit_inline
+def rot_tuple(R: np.ndarray) -> F9:
+    """The entries of the rotation matrix ``R``, row by row (the form the scalar control
+    functions take)."""
+    return R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], R[2, 0], R[2, 1], R[2, 2]
 
 
 @jit

@@ -19,7 +19,9 @@ import numpy as np
 
 from heliafc.control.controllers import ControllerData
 from heliafc.control.controllers.codes import carrier
+from heliafc.control.controllers.hinf import C_AFC
 from heliafc.model.air import StillAir
+from heliafc.model.layout import N_PARAM
 from heliafc.model.loads import DESIGN, ROTOR_BEMT, ROTOR_LINEAR
 from heliafc.params import Helicopter
 from heliafc.sim import kernel_layout as L
@@ -166,30 +168,40 @@ _PACKED = re.compile(r"\bv(?:add|sub|mul|div|sqrt|min|max|fn?m(?:add|sub)\d+)pd\
 _SCALAR = re.compile(r"\bv(?:add|sub|mul|div|sqrt|min|max|fn?m(?:add|sub)\d+)sd\b")
 
 
+def _count(func: Any, *args: Any) -> dict[str, Any]:
+    """Packed and scalar double-precision arithmetic in the assembly of an uncached
+    compilation of ``func`` (whose assembly numba keeps) for ``args``."""
+    from numba import njit
+
+    fresh: Any = njit(error_model="numpy")(getattr(func, "py_func", func))
+    fresh(*args)
+    asm = "\n".join(fresh.inspect_asm().values())
+    packed, scalar = len(_PACKED.findall(asm)), len(_SCALAR.findall(asm))
+    name = f"{func.__module__}.{getattr(func, '__name__', repr(func))}"
+    return {"function": name, "packed": packed, "scalar": scalar, "vectorized": packed > scalar}
+
+
 def vectorization_report() -> dict[str, Any]:
-    """Whether the batched kernel's right-hand side across the runs vectorized: the
-    double-precision arithmetic instructions of its assembly, packed (``v...pd``) against
-    scalar (``v...sd``), for the truth plant with the bemt rotor.
+    """Whether the batched kernel's loops over the runs vectorized: the double-precision
+    arithmetic instructions of their assembly, packed (``v...pd``) against scalar
+    (``v...sd``), for the truth plant's right-hand side with the bemt rotor and for the
+    ``hinf`` / ``afc_hinf`` control law and disturbance estimate.
 
     Returns
     -------
     dict
-        ``function``, ``packed``, ``scalar`` (instruction counts), ``lanes`` (runs per
-        batch) and ``vectorized`` (packed instructions outnumber the scalar ones).
+        ``lanes`` (runs per batch), ``functions`` (per loop: ``function``, ``packed``,
+        ``scalar`` instruction counts and ``vectorized``: packed instructions outnumber
+        the scalar ones) and ``vectorized`` (every loop did).
     """
-    from numba import njit
-
     from heliafc.model.air import STILL
+    from heliafc.sim.batch_control import lanes_estimate, lanes_fl_law
 
-    # an uncached compilation of the same function, whose assembly numba keeps
-    fresh: Any = njit(error_model="numpy")(getattr(lanes_full_bemt, "py_func", lanes_full_bemt))
-    fresh(np.zeros(N_ROWS * LANES), STILL, (0.0,) * 9)
-    asm = "\n".join(fresh.inspect_asm().values())
-    packed, scalar = len(_PACKED.findall(asm)), len(_SCALAR.findall(asm))
-    return {
-        "function": "heliafc.sim.batch_lanes.lanes_full_bemt",
-        "packed": packed,
-        "scalar": scalar,
-        "lanes": LANES,
-        "vectorized": packed > scalar,
-    }
+    S = np.zeros(N_ROWS * LANES)
+    Pt = (1.0,) * N_PARAM
+    rows = [
+        _count(lanes_full_bemt, S, STILL, (0.0,) * 9),
+        _count(lanes_estimate, S, Pt),
+        _count(lanes_fl_law, S, Pt, (0.0,) * 18, (0.0,) * C_AFC),
+    ]
+    return {"lanes": LANES, "functions": rows, "vectorized": all(r["vectorized"] for r in rows)}

@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 
 from heliafc._jit import jit_inline, jit_unmanaged
-from heliafc.control.controllers.dispatch import controller_update
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.layout import N_PARAM, N_STATE, X_QUAT
 from heliafc.model.loads import DESIGN, ROTOR_LINEAR, flap_trig
@@ -38,13 +37,12 @@ from heliafc.sim.advance import (
     finish_metrics,
     init_metrics,
     record_at,
-    saturate_inputs,
 )
+from heliafc.sim.batch_control import control_sample, lane_constants
 from heliafc.sim.batch_lanes import (
     B_K,
     B_OUT,
     B_P,
-    B_R,
     B_TRIG,
     B_U,
     B_X,
@@ -64,7 +62,6 @@ from heliafc.sim.kernel_layout import (
     O_SPS,
     O_STEPS,
     ST_OK,
-    ST_SINGULAR,
 )
 from heliafc.sim.reference import reference_at
 
@@ -322,6 +319,7 @@ def run_batch_kernel(
         angles[b, 0], angles[b, 1], angles[b, 2] = euler_from_rot(R[b])
         result[b, R_STATUS] = ST_OK
     n_left = n
+    consts = lane_constants(ctrl, Pc)
     # the buffer holds the inputs of each run (and their flapping sines / cosines) from the
     # last sample on: written when they change, read by every right-hand side until the next
     _set_inputs(S, U, n)
@@ -330,26 +328,10 @@ def run_batch_kernel(
         reference_at(ref0, ref_sines, t, ref)
         if k % sps == 0 and k < n_steps:
             _measure_lanes(S, PL, plant_kind, rotor_kind, air, dist, t, wp, active, n)
-            for b in range(n):
-                if not active[b]:
-                    continue
-                nz = noise[b, (k // sps) % noise.shape[1]]
-                for i in range(6):
-                    acc_meas[b, i] = S[(B_OUT + i) * LANES + b] + nz[i]
-                for i in range(9):
-                    R[b, i // 3, i % 3] = S[(B_R + i) * LANES + b]
-                phi, theta, psi = angles[b, 0], angles[b, 1], angles[b, 2]
-                ok = controller_update(
-                    ctrl, t, h, x[b], R[b], phi, theta, psi, acc_meas[b], ref, Pc, XC[b],
-                    U[b], u_cmd, work[b], B[b], work45[b],
-                )  # fmt: skip
-                if not ok:
-                    active[b] = False
-                    n_left -= 1
-                    result[b, R_STATUS] = ST_SINGULAR
-                    result[b, R_T_END] = t
-                    continue
-                saturate_inputs(PL[b], saturate, u_cmd, U[b])
+            kn = (k // sps) % noise.shape[1]
+            n_left -= control_sample(
+                ctrl, t, h, kn, PL, Pc, saturate, noise, XC, scratch, result, n, consts
+            )
             _set_inputs(S, U, n)
         _record_lanes(
             k, t, x, U, acc_meas, ref, angles, record_every, out, metrics, n_rec, active, n

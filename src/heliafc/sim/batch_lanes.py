@@ -43,7 +43,19 @@ B_U = B_K + 4 * N_STATE
 B_TRIG = B_U + 4
 B_OUT = B_TRIG + 4
 B_R = B_OUT + 10
-N_ROWS = B_R + 9
+# the controller's rows at a sample (heliafc.sim.batch_control): measured accelerations,
+# sin / cos of the roll, cos / tan of the pitch, the heading, T_M and T_M', the AFC inputs,
+# the disturbance estimate, the commanded inputs, T_M'' and whether Eq. (19) was solved
+B_ACC = B_R + 9
+B_CT = B_ACC + 6
+B_PSI = B_CT + 4
+B_TM = B_PSI + 1
+B_VT = B_TM + 2
+B_D = B_VT + 4
+B_UC = B_D + 7
+B_TDD = B_UC + 4
+B_OK = B_TDD + 1
+N_ROWS = B_OK + 1
 
 
 @jit_inline

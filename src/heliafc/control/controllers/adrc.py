@@ -42,6 +42,7 @@ from heliafc.control.controllers.hinf import C_K2, fl_law, put_inputs, thrust_up
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.feedback_linearization import error_states_s, wrap_angle
 from heliafc.model.loads import design_loads4
+from heliafc.model.rigid_body import rot_tuple
 
 if TYPE_CHECKING:
     from heliafc.control.controllers.adrc_design import AdrcTuning
@@ -141,7 +142,7 @@ def adrc_update(
     """One sample of ``adrc``; False when Eq. (19) is singular."""
     sph, cph, cth, tth = trig(phi, theta)
     if xc[X_STARTED] == 0.0:  # the ESO starts at the measured chain state, f^ = 0
-        e = error_states_s(Pc, x, R, sph, cph, cth, psi, xc[0], xc[1], ref)
+        e = error_states_s(Pc, x, rot_tuple(R), sph, cph, cth, psi, xc[0], xc[1], ref)
         _start_chain(xc, X_ZP, e[0], e[3], e[6], e[9])
         _start_chain(xc, X_ZP + 5, e[1], e[4], e[7], e[10])
         _start_chain(xc, X_ZP + 10, e[2], e[5], e[8], e[11])
@@ -163,7 +164,7 @@ def adrc_update(
     xc[X_ZY] = wrap_angle(xc[X_ZY])
     v3 = -(cp[C_KY] * xc[X_ZY] + cp[C_KY + 1] * xc[X_ZY + 1] + xc[X_ZY + 2])
     solved, TMdd, u, bm = fl_law(
-        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], v0, v1, v2, v3, ref, cp
+        Pc, x, rot_tuple(R), sph, cph, cth, tth, psi, xc[0], xc[1], v0, v1, v2, v3, ref, cp
     )
     if not solved or not put_inputs(u, u_cmd):
         return False

@@ -24,9 +24,11 @@ import numpy as np
 from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.afc_prefilter import afc_offsets, affine_rows, dot, dot3
 from heliafc.control.estimate import estimate_disturbance_s
-from heliafc.control.feedback_linearization import error_states_s, fl_terms_s, solve4_s
+from heliafc.control.feedback_linearization import error_states_s, fl_terms_s
+from heliafc.control.solve4 import solve4_s
 from heliafc.model.inverse_aero import inverse_aero_s
 from heliafc.model.layout import P_G, P_M
+from heliafc.model.rigid_body import rot_tuple
 
 __all__ = [
     "afc_hinf_update",
@@ -35,13 +37,16 @@ __all__ = [
     "hinf_output",
     "hinf_prefilter_rhs",
     "hinf_update",
+    "prefilter_step",
     "put_inputs",
     "thrust_update",
     "trig",
 ]
 
 F4 = tuple[float, float, float, float]
+F7 = tuple[float, float, float, float, float, float, float]
 F8 = tuple[float, float, float, float, float, float, float, float]
+F9 = tuple[float, float, float, float, float, float, float, float, float]
 F14 = tuple[
     float, float, float, float, float, float, float, float, float, float, float, float, float, float
 ]
@@ -87,7 +92,7 @@ def _gain_row(cp: np.ndarray, o: int, v: float, e: F14) -> float:
 def fl_law(
     Pc: np.ndarray,
     x: np.ndarray,
-    R: np.ndarray,
+    Rt: F9,
     sph: float,
     cph: float,
     cth: float,
@@ -104,6 +109,7 @@ def fl_law(
 ) -> tuple[bool, float, F4, F8]:
     """Eq. (19), (31) with v = K x + v~, from the sample's :func:`trig` values.
 
+    ``Rt``: the rotation matrix R row by row (:func:`~heliafc.model.rigid_body.rot_tuple`);
     ``vt0..vt3``: the AFC inputs [v~1 (3), v~2] (zero for ``hinf``). Returns
     (solved, T_M'', inputs (a1s, b1s, theta_M, theta_T), the moment columns of B
     [B[0:3, 1], B[0:3, 2], B[3, 2], B[3, 3]]); solved is False when B of Eq. (19)
@@ -113,8 +119,8 @@ def fl_law(
     zero8 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     if not TM > _MIN_THRUST_FRACTION * Pc[P_M] * Pc[P_G] or abs(cth) < _MIN_COS_PITCH:
         return False, 0.0, zero4, zero8  # B of Eq. (19) is (near) singular: T_M ~ 0 or ~90 deg
-    e = error_states_s(Pc, x, R, sph, cph, cth, psi, TM, TMd, ref)
-    f = fl_terms_s(Pc, R, sph, cph, cth, tth, x[10], x[11], x[12], TM, TMd)
+    e = error_states_s(Pc, x, Rt, sph, cph, cth, psi, TM, TMd, ref)
+    f = fl_terms_s(Pc, Rt, sph, cph, cth, tth, x[10], x[11], x[12], TM, TMd)
     r0 = ref[15] + _gain_row(cp, C_K1, vt0, e) - f[0]  # Eq. (19), v1 = K1 x + v~1 (66)
     r1 = ref[16] + _gain_row(cp, C_K1 + 12, vt1, e) - f[1]
     r2 = ref[17] + _gain_row(cp, C_K1 + 24, vt2, e) - f[2]
@@ -173,7 +179,7 @@ def fl_hinf_inputs(
     """
     sph, cph, cth, tth = trig(phi, theta)
     solved, TMdd, ui, _ = fl_law(
-        Pc, x, R, sph, cph, cth, tth, psi, TM, TMd, vt[0], vt[1], vt[2], vt[3], ref, cp
+        Pc, x, rot_tuple(R), sph, cph, cth, tth, psi, TM, TMd, vt[0], vt[1], vt[2], vt[3], ref, cp
     )
     if not solved or not put_inputs(ui, u):
         return False, 0.0
@@ -207,7 +213,7 @@ def hinf_update(
     """One sample of ``hinf``: v = K x; False when Eq. (19) is singular."""
     sph, cph, cth, tth = trig(phi, theta)
     solved, TMdd, u, _ = fl_law(
-        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], 0.0, 0.0, 0.0, 0.0, ref, cp
+        Pc, x, rot_tuple(R), sph, cph, cth, tth, psi, xc[0], xc[1], 0.0, 0.0, 0.0, 0.0, ref, cp
     )
     if not solved or not put_inputs(u, u_cmd):
         return False
@@ -240,10 +246,25 @@ def afc_hinf_update(
     held over the last sample, v~ = Cz z, then the exact ZOH update of the
     prefilters, then Eq. (19) with v = K x + v~.
     """
+    sph, cph, cth, tth = trig(phi, theta)
+    Rt = rot_tuple(R)
+    d = estimate_disturbance_s(Pc, acc, Rt, sph, cph, cth, x[10], x[11], x[12], xc[0], u_applied)
+    vt0, vt1, vt2, vt3 = prefilter_step(cp, xc, d, work)
+    solved, TMdd, u, _ = fl_law(
+        Pc, x, Rt, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
+    )
+    if not solved or not put_inputs(u, u_cmd):
+        return False
+    thrust_update(h, TMdd, xc)
+    return True
+
+
+@jit_inline
+def prefilter_step(cp: np.ndarray, xc: np.ndarray, d: F7, work: np.ndarray) -> F4:
+    """The AFC inputs v~ = Cz z, Eq. (59), then the exact ZOH update of the prefilter states
+    ``xc[2:]`` by the disturbance estimate ``d`` (Eq. 62); returns v~ = [v~1 (3), v~2]."""
     nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
     _, _, c_p, f_p, g_p, _, _, c_y, f_y, g_y = afc_offsets(C_AFC, nzp, nzy)
-    sph, cph, cth, tth = trig(phi, theta)
-    d = estimate_disturbance_s(Pc, acc, R, sph, cph, cth, x[10], x[11], x[12], xc[0], u_applied)
     zp, zy = 2, 2 + nzp  # offsets of z_pos, z_yaw in xc
     vt0, vt1, vt2 = dot3(cp, c_p, nzp, xc, zp)  # v~1 = Cz z
     vt3 = dot(cp, c_y, nzy, xc, zy)  # v~2
@@ -256,13 +277,7 @@ def afc_hinf_update(
         work[_W_Z + i] = s
     for i in range(nzy):
         xc[zy + i] = work[_W_Z + i]
-    solved, TMdd, u, _ = fl_law(
-        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
-    )
-    if not solved or not put_inputs(u, u_cmd):
-        return False
-    thrust_update(h, TMdd, xc)
-    return True
+    return vt0, vt1, vt2, vt3
 
 
 @jit_inline
@@ -292,7 +307,7 @@ def hinf_output(
         vt3 = dot(cp, c_y, nzy, xc, 2 + nzp)  # v~2
     sph, cph, cth, tth = trig(phi, theta)
     solved, TMdd, u, _ = fl_law(
-        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
+        Pc, x, rot_tuple(R), sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
     )
     if not solved or not put_inputs(u, u_cmd):
         return False
@@ -319,7 +334,7 @@ def hinf_prefilter_rhs(
     nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
     a_p, b_p, _, _, _, a_y, b_y, _, _, _ = afc_offsets(C_AFC, nzp, nzy)
     d = estimate_disturbance_s(
-        Pc, acc, R, math.sin(phi), math.cos(phi), math.cos(theta), x[10], x[11], x[12], xc[0],
+        Pc, acc, rot_tuple(R), math.sin(phi), math.cos(phi), math.cos(theta), x[10], x[11], x[12], xc[0],
         u_applied,
     )  # fmt: skip
     affine_rows(cp, a_p, b_p, nzp, xc, 2, d, dxc, 2)

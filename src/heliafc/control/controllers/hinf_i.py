@@ -42,6 +42,7 @@ from heliafc.control.controllers.interface import ControllerData, ControllerSetu
 from heliafc.control.controllers.tuning import load_tuning, tuning_path
 from heliafc.control.feedback_linearization import wrap_angle
 from heliafc.model.layout import P_LIM_HI, P_LIM_LO
+from heliafc.model.rigid_body import rot_tuple
 
 __all__ = [
     "ANTI_WINDUP",
@@ -100,7 +101,7 @@ def hinf_i_update(
     vt3 = cp[C_KIY] * xc[5]
     sph, cph, cth, tth = trig(phi, theta)
     solved, TMdd, u, _ = fl_law(
-        Pc, x, R, sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
+        Pc, x, rot_tuple(R), sph, cph, cth, tth, psi, xc[0], xc[1], vt0, vt1, vt2, vt3, ref, cp
     )
     if not solved or not put_inputs(u, u_cmd):
         return False

@@ -39,7 +39,8 @@ import numpy as np
 from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.indi_design import IndiTuning, butterworth
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
-from heliafc.control.feedback_linearization import solve4_s, wrap_angle
+from heliafc.control.feedback_linearization import wrap_angle
+from heliafc.control.solve4 import solve4_s
 from heliafc.model.layout import (
     P_G,
     P_IXX,

@@ -298,6 +298,10 @@ def campaign_section(res: dict[str, Any]) -> list[str]:
     if not v["available"]:
         lines += ["", f"not available: {v['reason']}."]
     else:
-        lines += ["", "| item | value |", "|---|---|"]
-        lines += [f"| {k} | {val} |" for k, val in v.items() if k != "available"]
+        lines += ["", f"Runs per batch: {v['lanes']}; every loop vectorized: {v['vectorized']}."]
+        lines += ["", "| loop over the runs | packed | scalar | vectorized |", "|---|---|---|---|"]
+        lines += [
+            f"| {f['function']} | {f['packed']} | {f['scalar']} | {f['vectorized']} |"
+            for f in v["functions"]
+        ]
     return [*lines, ""]
