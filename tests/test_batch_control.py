@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from heliafc._jit import inline_twin
-from heliafc.control.controllers.hinf import C_AFC, fl_law
+from heliafc.control.controllers.hinf import C_AFC, C_NZP, fl_law, prefilter_step
 from heliafc.control.estimate import estimate_disturbance_s
 from heliafc.control.feedback_linearization import error_states_s, wrap_angle
 from heliafc.params import load_helicopter
@@ -27,9 +27,11 @@ from heliafc.sim.batch_lanes import (
     B_UC,
     B_VT,
     B_X,
+    B_Z,
     LANES,
     N_ROWS,
 )
+from heliafc.sim.batch_prefilter import N_POS, NZP, NZY, lanes_prefilter, load_prefilter
 from heliafc.sim.simulate import prepare
 
 H = load_helicopter("paper")
@@ -117,3 +119,33 @@ def test_inline_twin_computes_what_the_original_does_wiring() -> None:
     args = (P, rng.normal(size=13), tuple(rng.normal(size=9)), 0.1, 0.99, 0.98, 4.0, 90.0, 0.3)
     ref = rng.normal(size=18)
     assert np.array(twin(*args, ref)).tobytes() == np.array(error_states_s(*args, ref)).tobytes()
+
+
+def test_lanes_prefilter_is_prefilter_step_of_each_lane_bit_for_bit() -> None:
+    """Each lane's v~ and prefilter update equal the per-run sample (Eqs. 59, 62) on that
+    lane's states and disturbance estimate, with afc_hinf's own prefilter matrices."""
+    _, data = prepare(H, SimConfig(controller="afc_hinf", duration=0.1), H)
+    cp = data.params
+    ok, kp, ky = load_prefilter(cp)
+    assert ok and len(kp) == N_POS and len(ky) == 3
+    rng = np.random.default_rng(11)
+    S = np.zeros(N_ROWS * LANES)
+    V = _rows(S)
+    V[B_Z : B_Z + NZP + NZY] = rng.normal(size=(NZP + NZY, LANES))
+    V[B_D : B_D + 7] = rng.normal(size=(7, LANES))
+    Z0 = V[B_Z : B_Z + NZP + NZY].copy()
+    lanes_prefilter(S, kp, ky)
+    for b in range(LANES):
+        xc = np.zeros(2 + NZP + NZY)
+        xc[2:] = Z0[:, b]
+        work = np.zeros(256)  # the per-run scratch (its prefilter part fits)
+        vt = prefilter_step(cp, xc, tuple(V[B_D : B_D + 7, b]), work)
+        assert np.array(vt).tobytes() == V[B_VT : B_VT + 4, b].tobytes(), b
+        assert xc[2:].tobytes() == V[B_Z : B_Z + NZP + NZY, b].tobytes(), b
+
+
+def test_load_prefilter_declines_other_sizes() -> None:
+    _, data = prepare(H, SimConfig(controller="afc_hinf", duration=0.1), H)
+    cp = data.params.copy()
+    cp[C_NZP] = NZP - 3
+    assert load_prefilter(cp)[0] is False

@@ -184,8 +184,8 @@ def _count(func: Any, *args: Any) -> dict[str, Any]:
 def vectorization_report() -> dict[str, Any]:
     """Whether the batched kernel's loops over the runs vectorized: the double-precision
     arithmetic instructions of their assembly, packed (``v...pd``) against scalar
-    (``v...sd``), for the truth plant's right-hand side with the bemt rotor and for the
-    ``hinf`` / ``afc_hinf`` control law and disturbance estimate.
+    (``v...sd``), for the truth plant's right-hand side with the bemt rotor, the
+    ``hinf`` / ``afc_hinf`` control law and disturbance estimate and the AFC prefilter.
 
     Returns
     -------
@@ -196,6 +196,7 @@ def vectorization_report() -> dict[str, Any]:
     """
     from heliafc.model.air import STILL
     from heliafc.sim.batch_control import lanes_estimate, lanes_fl_law
+    from heliafc.sim.batch_prefilter import N_POS, lanes_prefilter
 
     S = np.zeros(N_ROWS * LANES)
     Pt = (1.0,) * N_PARAM
@@ -203,5 +204,6 @@ def vectorization_report() -> dict[str, Any]:
         _count(lanes_full_bemt, S, STILL, (0.0,) * 9),
         _count(lanes_estimate, S, Pt),
         _count(lanes_fl_law, S, Pt, (0.0,) * 18, (0.0,) * C_AFC),
+        _count(lanes_prefilter, S, (0.0,) * N_POS, (0.0,) * 3),
     ]
     return {"lanes": LANES, "functions": rows, "vectorized": all(r["vectorized"] for r in rows)}

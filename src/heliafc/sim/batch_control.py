@@ -9,9 +9,12 @@ the buffer's rows, each calling the inlined twins
 (:func:`~heliafc._jit.inline_twin`) of the per-run kernel's own functions
 (:func:`~heliafc.control.estimate.estimate_disturbance_s`,
 :func:`~heliafc.control.controllers.hinf.fl_law`), so each run's numbers are the per-run
-kernel's bit for bit; the prefilter update in between runs one run at a time
-(:func:`~heliafc.control.controllers.hinf.prefilter_step`). Every other controller runs one
-run at a time through :func:`~heliafc.control.controllers.dispatch.controller_update`.
+kernel's bit for bit; the prefilter in between runs across the runs too
+(:func:`~heliafc.sim.batch_prefilter.lanes_prefilter`) for the prefilter size ``afc_hinf``
+builds, and one run at a time
+(:func:`~heliafc.control.controllers.hinf.prefilter_step`) for others. Every other
+controller runs one run at a time through
+:func:`~heliafc.control.controllers.dispatch.controller_update`.
 """
 
 from __future__ import annotations
@@ -21,9 +24,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numba.core import config as numba_config
 from numba.extending import overload
-from numba.np.unsafe.ndarray import to_fixed_tuple as _fixed_tuple
 
 from heliafc._jit import inline_twin, jit_inline, jit_unmanaged
 from heliafc.control.controllers.codes import AFC_HINF, CODE_OF, HINF
@@ -46,23 +47,24 @@ from heliafc.sim.batch_lanes import (
     B_UC,
     B_VT,
     B_X,
+    B_Z,
     LANES,
 )
+from heliafc.sim.batch_prefilter import (
+    NO_PREFILTER,
+    NZP,
+    NZY,
+    lanes_prefilter,
+    load_prefilter,
+)
 from heliafc.sim.kernel_layout import ST_SINGULAR
+from heliafc.sim.lane_tuples import to_tuple
 
 __all__ = ["control_sample", "lane_constants", "lanes_estimate", "lanes_fl_law"]
 
 F4 = tuple[float, float, float, float]
 F9 = tuple[float, float, float, float, float, float, float, float, float]
 
-
-def _plain_tuple(a: np.ndarray, n: int) -> tuple[float, ...]:
-    return tuple(float(v) for v in a[:n])
-
-
-#: The first n entries of an array as a tuple, n a constant (numba's intrinsic; plain Python
-#: under ``NUMBA_DISABLE_JIT=1``).
-to_tuple: Any = _plain_tuple if numba_config.DISABLE_JIT else _fixed_tuple
 
 # Result columns of the batched kernel: exit code, time of the end.
 R_STATUS, R_T_END = 0, 1
@@ -214,6 +216,41 @@ def _sample_each(
 
 
 @jit_inline
+def _prefilter_one(S: np.ndarray, cp: np.ndarray, xc: np.ndarray, work: np.ndarray, b: int) -> None:
+    """The prefilter sample of run ``b`` alone
+    (:func:`~heliafc.control.controllers.hinf.prefilter_step`): v~ into the rows ``B_VT``."""
+    o, L = B_D * LANES + b, LANES
+    d = (S[o], S[o + L], S[o + 2 * L], S[o + 3 * L], S[o + 4 * L], S[o + 5 * L], S[o + 6 * L])
+    vt = prefilter_step(cp, xc, d, work)
+    for i in range(4):
+        S[(B_VT + i) * LANES + b] = vt[i]
+
+
+@jit_inline
+def _prefilter_lanes(
+    S: np.ndarray,
+    XC: np.ndarray,
+    active: np.ndarray,
+    n: int,
+    kp: tuple[float, ...],
+    ky: tuple[float, ...],
+) -> None:
+    """The prefilter sample of every run in vector registers
+    (:func:`~heliafc.sim.batch_prefilter.lanes_prefilter`): the states of the active runs
+    into the rows ``B_Z`` and back into ``XC``."""
+    nz = NZP + NZY
+    for b in range(n):
+        if active[b]:
+            for i in range(nz):
+                S[(B_Z + i) * LANES + b] = XC[b, 2 + i]
+    lanes_prefilter(S, kp, ky)
+    for b in range(n):
+        if active[b]:
+            for i in range(nz):
+                XC[b, 2 + i] = S[(B_Z + i) * LANES + b]
+
+
+@jit_inline
 def _sample_hinf(
     afc: bool,
     cp: np.ndarray,
@@ -234,7 +271,7 @@ def _sample_hinf(
     active: np.ndarray,
     result: np.ndarray,
     n: int,
-    consts: tuple[tuple[float, ...], tuple[float, ...]],
+    consts: tuple[Any, ...],
 ) -> int:
     """The sample of ``hinf`` (``afc`` False) or ``afc_hinf`` across the runs (the steps of
     :func:`~heliafc.control.controllers.hinf.afc_hinf_update` in its order); the number of
@@ -256,20 +293,15 @@ def _sample_hinf(
     for b in range(n, LANES):  # the spare lanes compute a copy of the first run, unread
         for r in range(B_ACC, B_TM + 2):
             S[r * LANES + b] = S[r * LANES]
-    Pt, kt = consts
+    Pt, kt, (vector_prefilter, kp, ky) = consts
     if afc:
         lanes_estimate(S, Pt)
-        for b in range(n):
-            if not active[b]:
-                continue
-            d = (
-                S[B_D * LANES + b], S[(B_D + 1) * LANES + b], S[(B_D + 2) * LANES + b],
-                S[(B_D + 3) * LANES + b], S[(B_D + 4) * LANES + b], S[(B_D + 5) * LANES + b],
-                S[(B_D + 6) * LANES + b],
-            )  # fmt: skip
-            vt = prefilter_step(cp, XC[b], d, work[b])
-            for i in range(4):
-                S[(B_VT + i) * LANES + b] = vt[i]
+        if vector_prefilter:
+            _prefilter_lanes(S, XC, active, n, kp, ky)
+        else:
+            for b in range(n):
+                if active[b]:
+                    _prefilter_one(S, cp, XC[b], work[b], b)
     else:
         for i in range(4 * LANES):
             S[B_VT * LANES + i] = 0.0  # hinf: v~ = 0
@@ -334,21 +366,27 @@ def _control_sample_typed(ctrl, t, h, kn, PL, Pc, saturate, noise, XC, scratch, 
 
 def lane_constants(ctrl, Pc):
     """The shared parameters the loops over the runs read, as tuples (built once per
-    batch): the design model and, for ``hinf`` / ``afc_hinf``, the gains part of the
-    controller's parameters (a placeholder for the others)."""
+    batch): the design model; for ``hinf`` / ``afc_hinf`` the gains part of the controller's
+    parameters (a placeholder for the others); for ``afc_hinf`` the prefilter's matrices
+    (:func:`~heliafc.sim.batch_prefilter.load_prefilter`; ``NO_PREFILTER`` for the
+    others)."""
     return _constants_impl(CODE_OF[type(ctrl)])(ctrl, Pc)
 
 
 def _constants_impl(code: int) -> Callable[..., Any]:
     """``lane_constants`` of the controller ``code``."""
-    if code in (HINF, AFC_HINF):
+    if code == AFC_HINF:
 
         def impl(ctrl, Pc):
-            return to_tuple(Pc, N_PARAM), to_tuple(ctrl.cp, C_AFC)
+            return to_tuple(Pc, N_PARAM), to_tuple(ctrl.cp, C_AFC), load_prefilter(ctrl.cp)
+    elif code == HINF:
+
+        def impl(ctrl, Pc):
+            return to_tuple(Pc, N_PARAM), to_tuple(ctrl.cp, C_AFC), NO_PREFILTER
     else:
 
         def impl(ctrl, Pc):
-            return to_tuple(Pc, N_PARAM), (0.0,)
+            return to_tuple(Pc, N_PARAM), (0.0,), NO_PREFILTER
 
     return impl
 

@@ -55,7 +55,9 @@ B_D = B_VT + 4
 B_UC = B_D + 7
 B_TDD = B_UC + 4
 B_OK = B_TDD + 1
-N_ROWS = B_OK + 1
+# the AFC prefilter states (heliafc.sim.batch_prefilter)
+B_Z = B_OK + 1
+N_ROWS = B_Z + 13
 
 
 @jit_inline

@@ -16,7 +16,7 @@ import numpy as np
 
 from heliafc._jit import jit, jit_inline
 
-__all__ = ["affine_rows", "afc_offsets", "dot", "dot3"]
+__all__ = ["affine_rows", "afc_offsets", "dot", "dot3", "plus_inputs"]
 
 F7 = tuple[float, float, float, float, float, float, float]
 
@@ -63,9 +63,10 @@ def dot3(cp: np.ndarray, o: int, n: int, z: np.ndarray, oz: int) -> tuple[float,
 
 
 @jit_inline
-def _plus_inputs(cp: np.ndarray, ob: int, s: float, d: F7) -> float:
-    """s + B_i d, B_i the row (6) of B from ``ob``, d = Delta1, Delta2 (the first six of
-    ``d``), term by term in order."""
+def plus_inputs(cp: np.ndarray | tuple[float, ...], ob: int, s: float, d: F7) -> float:
+    """s + B_i d, B_i the row (6) of B from ``ob`` in ``cp`` (an array, or a tuple in the
+    loops over the runs of a batch), d = Delta1, Delta2 (the first six of ``d``), term by
+    term in order."""
     s += cp[ob] * d[0]
     s += cp[ob + 1] * d[1]
     s += cp[ob + 2] * d[2]
@@ -99,11 +100,11 @@ def affine_rows(
             s1 += cp[o + n + j] * zj
             s2 += cp[o + 2 * n + j] * zj
             s3 += cp[o + 3 * n + j] * zj
-        out[oo + i] = _plus_inputs(cp, ob + 6 * i, s0, d)
-        out[oo + i + 1] = _plus_inputs(cp, ob + 6 * i + 6, s1, d)
-        out[oo + i + 2] = _plus_inputs(cp, ob + 6 * i + 12, s2, d)
-        out[oo + i + 3] = _plus_inputs(cp, ob + 6 * i + 18, s3, d)
+        out[oo + i] = plus_inputs(cp, ob + 6 * i, s0, d)
+        out[oo + i + 1] = plus_inputs(cp, ob + 6 * i + 6, s1, d)
+        out[oo + i + 2] = plus_inputs(cp, ob + 6 * i + 12, s2, d)
+        out[oo + i + 3] = plus_inputs(cp, ob + 6 * i + 18, s3, d)
         i += 4
     while i < n:
-        out[oo + i] = _plus_inputs(cp, ob + 6 * i, dot(cp, oa + i * n, n, z, oz), d)
+        out[oo + i] = plus_inputs(cp, ob + 6 * i, dot(cp, oa + i * n, n, z, oz), d)
         i += 1
