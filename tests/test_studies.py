@@ -49,3 +49,23 @@ def test_run_variant_keeps_the_nominal_design_model() -> None:
     e_pos = hyp.run_variant(v, nominal)[0]  # exp3 H-inf position
     told = hyp.Variant("t", {"rotor": "linear", "plant": "design"})
     assert e_pos > 2.0 * hyp.run_variant(told, nominal)[0]
+
+
+def test_run_variants_batched_equal_simulate_per_run() -> None:
+    """Two variants that differ only in the truth share their configurations, so their
+    runs go through the batched kernel together; each cell equals a plain ``simulate``."""
+    nominal = load_helicopter("paper")
+    variants = [
+        hyp.Variant("linear", {"rotor": "linear"}),
+        hyp.Variant("mass", {"rotor": "linear"}, {"m": 11.44}),
+    ]
+    got = hyp.run_variants(variants, nominal)
+    for v, cells in zip(variants, got, strict=True):
+        truth = nominal.replace(**v.truth) if v.truth else nominal
+        want = {}
+        for exp in ("exp3", "exp5"):
+            for ctrl in ("hinf", "afc_hinf"):
+                m = simulate(truth, hyp._config(exp, ctrl, v), design=nominal).metrics
+                want[(exp, ctrl)] = (m["E_position_m"], m["E_yaw_rad"])
+        assert cells == [want[(e, c)][k] for e, c, k in hyp.CELLS], v.label
+    assert got[0] != got[1]

@@ -10,7 +10,8 @@ with::
     python -m heliafc.experiments.paper.hypotheses docs/reproduction.md
 
 The controller always keeps the nominal helicopter as its design model
-(``simulate(..., design=nominal)``), so a changed parameter is a model error.
+(``design=nominal``), so a changed parameter is a model error. The runs go through
+:func:`heliafc.sim.batch.simulate_batch` (results bit for bit those of ``simulate``).
 """
 
 from __future__ import annotations
@@ -18,22 +19,35 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from heliafc.experiments.paper.experiments import PAPER_E
 from heliafc.experiments.scenario import load_scenario
 from heliafc.params import Helicopter, load_helicopter
-from heliafc.sim import SimConfig, simulate
+from heliafc.sim import SimConfig
+from heliafc.sim.batch import simulate_batch
+from heliafc.sim.result import Result
 from heliafc.support.text import stamp_line, update_block
 
-__all__ = ["BLOCK", "VARIANTS", "Variant", "render", "run_variant", "score", "update"]
+__all__ = [
+    "BLOCK",
+    "VARIANTS",
+    "Variant",
+    "render",
+    "run_variant",
+    "run_variants",
+    "score",
+    "update",
+]
 
 #: Name of the generated block in docs/reproduction.md.
 BLOCK = "hypotheses"
 COMMAND = "python -m heliafc.experiments.paper.hypotheses docs/reproduction.md"
-CELLS = [(e, c, k) for e in ("exp3", "exp5") for k in (0, 1) for c in ("hinf", "afc_hinf")]
+EXPERIMENTS = ("exp3", "exp5")
+CONTROLLERS = ("hinf", "afc_hinf")
+CELLS = [(e, c, k) for e in EXPERIMENTS for k in (0, 1) for c in CONTROLLERS]
 
 
 @dataclass(frozen=True)
@@ -119,19 +133,40 @@ def _config(exp: str, controller: str, v: Variant) -> SimConfig:
     return cfg
 
 
-def run_variant(v: Variant, nominal: Helicopter) -> list[float]:
-    """E for the eight cells of Tables 3-4 (order of :data:`CELLS`); nan when diverged."""
+def _runs(v: Variant, nominal: Helicopter) -> list[tuple[Helicopter, SimConfig]]:
+    """The four runs of a variant (exp3, exp5 each with H-inf, AFC): truth and config."""
     truth = nominal.replace(**v.truth) if v.truth else nominal
+    return [(truth, _config(exp, ctrl, v)) for exp in EXPERIMENTS for ctrl in CONTROLLERS]
+
+
+def run_variants(variants: Sequence[Variant], nominal: Helicopter) -> list[list[float]]:
+    """E for the eight cells of Tables 3-4 (order of :data:`CELLS`) of each variant; nan
+    when diverged.
+
+    All the runs go to one :func:`~heliafc.sim.batch.simulate_batch` call, which sends the
+    runs that share a configuration through the batched kernel together (the variants that
+    change only the truth parameters or the noise variance) and the others one by one; each
+    result is :func:`~heliafc.sim.simulate`'s bit for bit.
+    """
+    runs = [run for v in variants for run in _runs(v, nominal)]
+    results = simulate_batch([h for h, _ in runs], [c for _, c in runs], design=nominal)
+    per = len(EXPERIMENTS) * len(CONTROLLERS)
+    return [_cells(results[i * per : (i + 1) * per]) for i in range(len(variants))]
+
+
+def run_variant(v: Variant, nominal: Helicopter) -> list[float]:
+    """:func:`run_variants` of one variant."""
+    return run_variants([v], nominal)[0]
+
+
+def _cells(results: Sequence[Result]) -> list[float]:
+    """The eight cells of a variant from its four results (the order of :func:`_runs`)."""
     out: dict[tuple[str, str], tuple[float, float]] = {}
-    for exp in ("exp3", "exp5"):
-        for ctrl in ("hinf", "afc_hinf"):
-            r = simulate(truth, _config(exp, ctrl, v), design=nominal)
-            ok = r.status.value != "diverged"
-            e = r.metrics
-            out[(exp, ctrl)] = (
-                e["E_position_m"] if ok else math.nan,
-                e["E_yaw_rad"] if ok else math.nan,
-            )
+    keys = [(exp, ctrl) for exp in EXPERIMENTS for ctrl in CONTROLLERS]
+    for key, r in zip(keys, results, strict=True):
+        ok = r.status.value != "diverged"
+        e = r.metrics
+        out[key] = (e["E_position_m"] if ok else math.nan, e["E_yaw_rad"] if ok else math.nan)
     return [out[(e, c)][k] for e, c, k in CELLS]
 
 
@@ -153,10 +188,9 @@ def render(progress: Callable[[str], None] | None = None) -> str:
     rows = [head, "|" + "---|" * 10]
     paper = [PAPER_E[(e, c)][k] for e, c, k in CELLS]
     rows.append("| **paper, Tables 3-4** | " + " | ".join(f"{p:.4f}" for p in paper) + " | 0 |")
-    for v in VARIANTS:
-        if progress is not None:
-            progress(v.label)
-        vals = run_variant(v, nominal)
+    if progress is not None:
+        progress(f"{len(VARIANTS)} variants, {4 * len(VARIANTS)} runs")
+    for v, vals in zip(VARIANTS, run_variants(VARIANTS, nominal), strict=True):
         cells = " | ".join("-" if math.isnan(x) else f"{x:.4f}" for x in vals)
         rows.append(f"| {v.label} | {cells} | {score(vals):.3f} |")
     return "\n".join(rows)

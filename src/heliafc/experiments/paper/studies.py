@@ -21,12 +21,14 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 from heliafc.experiments.scenario import load_scenario
 from heliafc.model.disturbance import DisturbanceSpec
 from heliafc.params import load_helicopter
-from heliafc.sim import SimConfig, simulate
+from heliafc.sim import SimConfig
+from heliafc.sim.batch import simulate_batch
 from heliafc.support.text import stamp_line, update_block
 
 __all__ = ["COMMAND", "bandwidth_table", "frequency_table", "update"]
@@ -53,11 +55,18 @@ def _base(controller: str, omega: float = 0.2) -> SimConfig:
     )
 
 
-def _E(cfg: SimConfig) -> tuple[float, float]:
-    r = simulate(load_helicopter("paper"), cfg)
-    if r.status.value == "diverged":
-        return float("nan"), float("nan")
-    return r.metrics["E_position_m"], r.metrics["E_yaw_rad"]
+def _E(configs: Sequence[SimConfig]) -> list[tuple[float, float]]:
+    """(E position, E yaw) of each run on the paper's helicopter, nan when diverged; the
+    runs through :func:`~heliafc.sim.batch.simulate_batch` (those that differ only in the
+    noise go through the batched kernel together), bit for bit ``simulate``'s."""
+    heli = load_helicopter("paper")
+    out = []
+    for r in simulate_batch([heli] * len(configs), configs):
+        if r.status.value == "diverged":
+            out.append((float("nan"), float("nan")))
+        else:
+            out.append((r.metrics["E_position_m"], r.metrics["E_yaw_rad"]))
+    return out
 
 
 def frequency_table() -> str:
@@ -67,13 +76,21 @@ def frequency_table() -> str:
         "| AFC residual by (64), \\|1 - 125/(jw+5)^3\\| |",
         "|---|---|---|---|---|",
     ]
-    none = {c: _E(dataclasses.replace(_base(c), disturbances=())) for c in ("hinf", "afc_hinf")}
+    ctrls = ("hinf", "afc_hinf")
+    cases: list[float | None] = [None, *FREQUENCIES]
+    configs = [
+        dataclasses.replace(_base(c), disturbances=()) if w is None else _base(c, w)
+        for w in cases
+        for c in ctrls
+    ]
+    Es = iter(_E(configs))
+    by_case = [{c: next(Es) for c in ctrls} for _ in cases]
+    none = by_case[0]
     rows.append(
         f"| no force | {none['hinf'][0]:.4f} | {none['afc_hinf'][0]:.4f} | "
         f"{none['hinf'][0] / none['afc_hinf'][0]:.2f} | - |"
     )
-    for w in FREQUENCIES:
-        e = {c: _E(_base(c, w)) for c in ("hinf", "afc_hinf")}
+    for w, e in zip(FREQUENCIES, by_case[1:], strict=True):
         residual = abs(1.0 - 125.0 / (1j * w + 5.0) ** 3)
         rows.append(
             f"| {w:g} | {e['hinf'][0]:.4f} | {e['afc_hinf'][0]:.4f} | "
@@ -86,16 +103,17 @@ def bandwidth_table() -> str:
     """AFC E (position, yaw) against the prefilter cutoff and the noise variance (exp3)."""
     head = "| position cutoff rad/s | " + " | ".join(f"noise {v:g}" for v in NOISE) + " |"
     rows = [head, "|---|" + "---|" * len(NOISE)]
-    for c in CUTOFFS:
-        cells = []
-        for v in NOISE:
-            cfg = dataclasses.replace(
-                _base("afc_hinf"), afc_cutoffs=(c, 2.0 * c, 2.0 * c), accel_noise_variance=v
-            )
-            p, y = _E(cfg)
-            cells.append(f"{p:.4f} m / {y:.4f} rad")
+    configs = [
+        dataclasses.replace(
+            _base("afc_hinf"), afc_cutoffs=(c, 2.0 * c, 2.0 * c), accel_noise_variance=v
+        )
+        for c in CUTOFFS
+        for v in NOISE
+    ]
+    *Es, hinf = _E([*configs, _base("hinf")])
+    for i, c in enumerate(CUTOFFS):
+        cells = [f"{p:.4f} m / {y:.4f} rad" for p, y in Es[i * len(NOISE) : (i + 1) * len(NOISE)]]
         rows.append(f"| {c:g} | " + " | ".join(cells) + " |")
-    hinf = _E(_base("hinf"))
     rows.append(
         f"| H-inf alone | {hinf[0]:.4f} m / {hinf[1]:.4f} rad (any noise) |"
         + " |" * (len(NOISE) - 1)
