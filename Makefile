@@ -50,7 +50,8 @@ record: reproduce
 devices-record: $(STAMP)
 	$(PY) -m heliafc.experiments.feedback_study docs/model.md
 
-# The 1000-run and gust campaigns (minutes): rewrites the blocks of docs/montecarlo.md.
+# The 1000-run, gust and 10000-run campaigns (about 15 minutes): rewrites the blocks of
+# docs/montecarlo.md.
 .PHONY: montecarlo-record
 montecarlo-record: $(STAMP)
 	$(PY) -m heliafc.experiments.campaign.record docs/montecarlo.md

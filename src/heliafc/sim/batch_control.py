@@ -236,8 +236,8 @@ def _prefilter_lanes(
     ky: tuple[float, ...],
 ) -> None:
     """The prefilter sample of every run in vector registers
-    (:func:`~heliafc.sim.batch_prefilter.lanes_prefilter`): the states of the active runs
-    into the rows ``B_Z`` and back into ``XC``."""
+    (:func:`~heliafc.sim.batch_prefilter.lanes_prefilter`): the prefilter states of the
+    active runs (``XC[b, 2:]``, after T_M and T_M') into the rows ``B_Z`` and back."""
     nz = NZP + NZY
     for b in range(n):
         if active[b]:

@@ -7,7 +7,7 @@
 (``make montecarlo-record``) runs each campaign of :data:`CAMPAIGNS` as
 ``heliafc montecarlo`` would (usable cores, figures written, no progress bar)
 in a temporary directory and rewrites its generated block: the command, the
-wall time and the summary table. The 1000-run campaign takes minutes.
+wall time and the summary table. The 10000-run campaign takes about ten minutes.
 """
 
 from __future__ import annotations
@@ -66,10 +66,11 @@ class Recorded:
 
 
 #: The campaigns of docs/montecarlo.md: experiment 1 with mass and roll inertia unknown to
-#: the controller, and random gusts.
+#: the controller, random gusts, and experiment 1 at the scale of a large study.
 CAMPAIGNS = (
     Recorded("montecarlo-exp1", "exp1", 1000, 1, ("mass=10%", "Ixx=20%")),
     Recorded("montecarlo-gust", "gust", 100, 7),
+    Recorded("montecarlo-10k", "exp1", 10000, 2, ("mass=10%", "Ixx=20%")),
 )
 
 
