@@ -54,6 +54,7 @@ from heliafc.sim.batch_prefilter import (
     NO_PREFILTER,
     NZP,
     NZY,
+    lane_estimate,
     lanes_prefilter,
     load_prefilter,
 )
@@ -219,9 +220,7 @@ def _sample_each(
 def _prefilter_one(S: np.ndarray, cp: np.ndarray, xc: np.ndarray, work: np.ndarray, b: int) -> None:
     """The prefilter sample of run ``b`` alone
     (:func:`~heliafc.control.controllers.hinf.prefilter_step`): v~ into the rows ``B_VT``."""
-    o, L = B_D * LANES + b, LANES
-    d = (S[o], S[o + L], S[o + 2 * L], S[o + 3 * L], S[o + 4 * L], S[o + 5 * L], S[o + 6 * L])
-    vt = prefilter_step(cp, xc, d, work)
+    vt = prefilter_step(cp, xc, lane_estimate(S, b), work)
     for i in range(4):
         S[(B_VT + i) * LANES + b] = vt[i]
 

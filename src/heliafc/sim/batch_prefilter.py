@@ -21,7 +21,15 @@ from heliafc.control.controllers.hinf import C_AFC, C_NZP, C_NZY
 from heliafc.sim.batch_lanes import B_D, B_VT, B_Z, LANES
 from heliafc.sim.lane_tuples import to_tuple
 
-__all__ = ["NO_PREFILTER", "N_POS", "NZP", "NZY", "lanes_prefilter", "load_prefilter"]
+__all__ = [
+    "NO_PREFILTER",
+    "N_POS",
+    "NZP",
+    "NZY",
+    "lane_estimate",
+    "lanes_prefilter",
+    "load_prefilter",
+]
 
 #: The prefilter sizes the vectorized update is written for.
 NZP, NZY = 12, 1
@@ -35,6 +43,7 @@ N_POS = K_G + 6 * NZP
 #: :func:`load_prefilter`'s answer for prefilters of other sizes (and for ``hinf``).
 NO_PREFILTER = (False, (0.0,) * N_POS, (0.0,) * 3)
 
+F7 = tuple[float, float, float, float, float, float, float]
 F12 = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
 
 
@@ -70,6 +79,13 @@ def _dot12(k: tuple[float, ...], o: int, z: F12) -> float:
 
 
 @jit_inline
+def lane_estimate(S: np.ndarray, b: int) -> F7:
+    """The disturbance estimate of run ``b`` (rows ``B_D``)."""
+    o, L = B_D * LANES + b, LANES
+    return S[o], S[o + L], S[o + 2 * L], S[o + 3 * L], S[o + 4 * L], S[o + 5 * L], S[o + 6 * L]
+
+
+@jit_inline
 def _z(S: np.ndarray, b: int) -> F12:
     """The position prefilter states of run ``b``."""
     o, L = B_Z * LANES + b, LANES
@@ -86,8 +102,7 @@ def lanes_prefilter(S: np.ndarray, kp: tuple[float, ...], ky: tuple[float, ...])
     ``kp``, ``ky``: :func:`load_prefilter`'s matrices."""
     for b in range(LANES):
         z, zy = _z(S, b), S[(B_Z + NZP) * LANES + b]
-        o, L = B_D * LANES + b, LANES
-        d = (S[o], S[o + L], S[o + 2 * L], S[o + 3 * L], S[o + 4 * L], S[o + 5 * L], S[o + 6 * L])
+        d = lane_estimate(S, b)
         S[B_VT * LANES + b] = _dot12(kp, K_CZ, z)  # v~1 = Cz z
         S[(B_VT + 1) * LANES + b] = _dot12(kp, K_CZ + NZP, z)
         S[(B_VT + 2) * LANES + b] = _dot12(kp, K_CZ + 2 * NZP, z)

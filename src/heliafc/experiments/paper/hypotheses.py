@@ -189,7 +189,9 @@ def render(progress: Callable[[str], None] | None = None) -> str:
     paper = [PAPER_E[(e, c)][k] for e, c, k in CELLS]
     rows.append("| **paper, Tables 3-4** | " + " | ".join(f"{p:.4f}" for p in paper) + " | 0 |")
     if progress is not None:
-        progress(f"{len(VARIANTS)} variants, {4 * len(VARIANTS)} runs")
+        progress(
+            f"{len(VARIANTS)} variants, {len(EXPERIMENTS) * len(CONTROLLERS) * len(VARIANTS)} runs"
+        )
     for v, vals in zip(VARIANTS, run_variants(VARIANTS, nominal), strict=True):
         cells = " | ".join("-" if math.isnan(x) else f"{x:.4f}" for x in vals)
         rows.append(f"| {v.label} | {cells} | {score(vals):.3f} |")
