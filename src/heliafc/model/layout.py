@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from heliafc.model.rotor import N_BEMT_CONSTANTS, bemt_constants
 from heliafc.params import INPUT_NAMES, Helicopter
 
 # --- plant state -----------------------------------------------------------
@@ -31,7 +32,10 @@ P_S = 27  # 15 constants of Eq. (30) in the order of SimplifiedAero
 ) = range(P_S, P_S + 15)  # fmt: skip
 P_LIM_LO, P_LIM_HI = 42, 46  # four lower limits, then four upper limits
 P_FUS = 50  # flat-plate drag areas along body x, y, z (m^2), docs/model.md "Fuselage drag"
-N_PARAM = 53
+# derived: the bemt constants of the main, then the tail rotor (heliafc.model.rotor.BC_*),
+# computed once per run from the blocks above
+P_BEMT_MAIN, P_BEMT_TAIL = 53, 63
+N_PARAM = 73
 
 _ROTOR_FIELDS = ("rho", "Omega", "a", "b", "c", "R1", "R0", "cd")
 _S_FIELDS = (
@@ -54,6 +58,9 @@ def pack_params(h: Helicopter) -> np.ndarray:
     p[P_LIM_HI : P_LIM_HI + 4] = h.limits.upper
     f = h.fuselage
     p[P_FUS : P_FUS + 3] = [f.drag_area_x, f.drag_area_y, f.drag_area_z]
+    for base, derived in ((P_MAIN, P_BEMT_MAIN), (P_TAIL, P_BEMT_TAIL)):
+        # compiled like the kernel's own arithmetic (float ** int as numba evaluates it)
+        p[derived : derived + N_BEMT_CONSTANTS] = bemt_constants(*p[base : base + 8])
     return p
 
 

@@ -20,6 +20,8 @@ import numpy as np
 from heliafc._jit import jit, jit_inline
 from heliafc.model.air import AERO_AIRSPEED
 from heliafc.model.layout import (
+    P_BEMT_MAIN,
+    P_BEMT_TAIL,
     P_FUS,
     P_HM,
     P_HT,
@@ -101,11 +103,25 @@ def _rotor(P: np.ndarray, base: int, kind: int, theta: float, vc: float) -> tupl
     )
 
 
-@jit
+@jit_inline
 def rotor_loads4(
     P: np.ndarray, rotor_kind: int, thM: float, thT: float, vc_main: float, vc_tail: float
 ) -> tuple[float, float, float, float]:
-    """(T_M, Q_M, T_T, Q_T) at the collectives and hub climb velocities, Eq. (7)-(10), (30)."""
+    """(T_M, Q_M, T_T, Q_T) at the collectives and hub climb velocities, Eq. (7)-(10), (30).
+
+    The bemt rotor's closed form is inlined for both rotors side by side (the arithmetic of
+    :func:`~heliafc.model.rotor.bemt_lanes`, which is that of the full function where it
+    applies); a rotor it leaves NaN (its moments need their series) is computed by
+    :func:`~heliafc.model.rotor.rotor_thrust_torque`, so every value is the full function's.
+    """
+    if rotor_kind == ROTOR_BEMT:
+        TM, QM = _rotor_lanes(P, P_MAIN, P_BEMT_MAIN, thM, vc_main)  # Eq. (7), (8)
+        TT, QT = _rotor_lanes(P, P_TAIL, P_BEMT_TAIL, thT, vc_tail)
+        if math.isnan(TM) or math.isnan(QM):
+            TM, QM = _rotor(P, P_MAIN, rotor_kind, thM, vc_main)
+        if math.isnan(TT) or math.isnan(QT):
+            TT, QT = _rotor(P, P_TAIL, rotor_kind, thT, vc_tail)
+        return TM, QM, TT, QT
     if rotor_kind == ROTOR_LINEAR:
         TM = P[S_TM1] * thM + P[S_TM2]  # Eq. (30)
         QM = P[S_QM1] * thM + P[S_QM2]
@@ -197,19 +213,24 @@ def still_loads(
 
 
 @jit_inline
-def _rotor_lanes(P: np.ndarray, base: int, theta: float, vc: float) -> tuple[float, float]:
-    return bemt_lanes(
-        theta,
-        vc,
-        P[base + R_RHO],
-        P[base + R_OMEGA],
-        P[base + R_A],
-        P[base + R_B],
-        P[base + R_C],
-        P[base + R_R1],
-        P[base + R_R0],
-        P[base + R_CD],
+def _rotor_lanes(
+    P: np.ndarray, base: int, derived: int, theta: float, vc: float
+) -> tuple[float, float]:
+    """:func:`~heliafc.model.rotor.bemt_lanes` of the rotor whose parameters start at
+    ``base`` and its constants at ``derived`` in ``P``."""
+    k = (
+        P[derived],
+        P[derived + 1],
+        P[derived + 2],
+        P[derived + 3],
+        P[derived + 4],
+        P[derived + 5],
+        P[derived + 6],
+        P[derived + 7],
+        P[derived + 8],
+        P[derived + 9],
     )
+    return bemt_lanes(theta, vc, k, P[base + R_R1], P[base + R_R0])
 
 
 @jit_inline
@@ -226,8 +247,8 @@ def still_loads_lanes(
     """:func:`still_loads` of the truth plant with the bemt rotor as loops across runs take it
     (:func:`~heliafc.model.rotor.bemt_lanes`: NaN where the moments need their series)."""
     vc_main, vc_tail = hub_climb_speeds(P, vby, vbz, p, q, r)
-    TM, QM = _rotor_lanes(P, P_MAIN, u[2], vc_main)  # Eq. (7), (8)
-    TT, QT = _rotor_lanes(P, P_TAIL, u[3], vc_tail)
+    TM, QM = _rotor_lanes(P, P_MAIN, P_BEMT_MAIN, u[2], vc_main)  # Eq. (7), (8)
+    TT, QT = _rotor_lanes(P, P_TAIL, P_BEMT_TAIL, u[3], vc_tail)
     return wrench(P, u[0], u[1], trig, TM, QM, TT, QT)
 
 

@@ -45,8 +45,11 @@ if TYPE_CHECKING:
     from heliafc.params import Rotor
 
 __all__ = [
+    "BC_A",
     "BEMT",
+    "N_BEMT_CONSTANTS",
     "PRINTED",
+    "bemt_constants",
     "bemt_lanes",
     "printed_linear_terms",
     "rotor_thrust_torque",
@@ -60,67 +63,81 @@ PRINTED: int = 1
 _PI = math.pi
 
 
+#: The bemt rotor's constants (functions of its parameters only, :func:`bemt_constants`),
+#: by offset: A = (Omega / 2) a b c, the factor 16 pi Omega A of theta in m4, A / (4 pi),
+#: the divisors 16 pi A and 128 pi^2 A, rho A, rho A / Omega, the profile torque
+#: n1 cd Int r^3 dr, and Int r dr, Int r^2 dr over the blade.
+BC_A, BC_BETA, BC_U0, BC_D16, BC_D128, BC_RHO_A, BC_Q_A, BC_Q_PROFILE, BC_P1, BC_P2 = range(10)
+N_BEMT_CONSTANTS = 10
+
+BemtConstants = tuple[float, float, float, float, float, float, float, float, float, float]
+
+
+@jit_inline
+def bemt_constants(
+    rho: float, Omega: float, a: float, b: float, c: float, R1: float, R0: float, cd: float
+) -> BemtConstants:
+    """The constants of :func:`_bemt_nonneg` (offsets ``BC_*``), each the very subexpression
+    of Eq. (7)-(10) it stands for, so that a value computed once per run is the one the
+    expression gives."""
+    A = 0.5 * a * b * c * Omega  # (Omega/2) a b c; m1 = A + 4 pi Vc, Eq. (9)
+    n1 = 0.5 * rho * Omega * Omega * b * c  # Eq. (10)
+    return (
+        A,
+        16.0 * _PI * Omega * A,  # m4 = m2 theta, m2 = 8 pi Omega^2 a b c, Eq. (9)
+        A / (4.0 * _PI),
+        16.0 * _PI * A,
+        128.0 * _PI * _PI * A,
+        rho * A,  # m3 / Omega, Eq. (7)
+        rho * A / Omega,  # n1 a / Omega^2, Eq. (8)
+        n1 * cd * pint(3, R1, R0),  # Eq. (8), (10)
+        pint(1, R1, R0),
+        pint(2, R1, R0),
+    )
+
+
 @jit_inline
 def _bemt_nonneg(
-    theta: float,
-    vc: float,
-    rho: float,
-    Omega: float,
-    a: float,
-    b: float,
-    c: float,
-    R1: float,
-    R0: float,
-    cd: float,
-    lanes: bool,
+    theta: float, vc: float, k: BemtConstants, R1: float, R0: float, lanes: bool
 ) -> tuple[float, float]:
-    """BEMT thrust and torque for theta >= 0 (the u >= 0 root of the quadratic); with
-    ``lanes`` NaN where the moments need the series (:func:`deviation_lanes`)."""
-    A = 0.5 * a * b * c * Omega  # (Omega/2) a b c; m1 = A + 4 pi Vc, Eq. (9)
+    """BEMT thrust and torque for theta >= 0 (the u >= 0 root of the quadratic) from the
+    rotor's constants ``k`` (:func:`bemt_constants`); with ``lanes`` NaN where the moments
+    need the series (:func:`deviation_lanes`)."""
+    A = k[BC_A]
     s0 = abs(A - 4.0 * _PI * vc)  # sqrt(m5), m5 = m1^2 - Vc m2 / Omega = (A - 4 pi Vc)^2
     m5 = s0 * s0
-    beta = 16.0 * _PI * Omega * A * theta  # m4 = m2 theta, m2 = 8 pi Omega^2 a b c, Eq. (9)
-    u0 = max(0.0, vc - A / (4.0 * _PI))  # inflow at theta = 0, exactly
+    beta = k[BC_BETA] * theta  # m4 = m2 theta, Eq. (9)
+    u0 = max(0.0, vc - k[BC_U0])  # inflow at theta = 0, exactly
+    p1 = k[BC_P1]
     if lanes:
-        m11, _m12, m21, m31 = deviation_lanes(m5, beta, R1, R0)
+        m11, _m12, m21, m31 = deviation_lanes(m5, beta, R1, R0, p1, k[BC_P2])
     else:
         m11, _m12, m21, m31 = deviation_integrals(m5, beta, R1, R0)
-    p1 = pint(1, R1, R0)
     ksa = s0 - A
     # w = Omega r theta - u = (D^2 + 2 (s0 - A) D) / (16 pi A) - u0, u = u0 + D / (8 pi)
-    int_rw = (m21 + 2.0 * ksa * m11) / (16.0 * _PI * A) - u0 * p1
+    int_rw = (m21 + 2.0 * ksa * m11) / k[BC_D16] - u0 * p1
     # Eq. (7) in the form T = rho A Int r w dr (m3 / Omega = rho A), no cancellation at theta = 0
-    T = rho * A * int_rw  # Eq. (7)
+    T = k[BC_RHO_A] * int_rw  # Eq. (7)
     int_rwu = (
-        u0 * (m21 + 2.0 * ksa * m11) / (16.0 * _PI * A)
+        u0 * (m21 + 2.0 * ksa * m11) / k[BC_D16]
         - u0 * u0 * p1
-        + (m31 + 2.0 * ksa * m21) / (128.0 * _PI * _PI * A)
+        + (m31 + 2.0 * ksa * m21) / k[BC_D128]
         - u0 * m11 / (8.0 * _PI)
     )
-    n1 = 0.5 * rho * Omega * Omega * b * c  # Eq. (10)
     # Q = n1 [(a/Omega^2) Int r w u dr + cd (R1^4 - R0^4)/4]; n1 a / Omega^2 = rho A / Omega
-    Q = rho * A / Omega * int_rwu + n1 * cd * pint(3, R1, R0)  # Eq. (8)
+    Q = k[BC_Q_A] * int_rwu + k[BC_Q_PROFILE]  # Eq. (8)
     return T, Q
 
 
 @jit_inline
 def bemt_lanes(
-    theta: float,
-    vc: float,
-    rho: float,
-    Omega: float,
-    a: float,
-    b: float,
-    c: float,
-    R1: float,
-    R0: float,
-    cd: float,
+    theta: float, vc: float, k: BemtConstants, R1: float, R0: float
 ) -> tuple[float, float]:
-    """:func:`rotor_thrust_torque` of ``BEMT`` for loops vectorized across runs: the closed
-    form only, NaN where it needs its series (:func:`deviation_lanes`; the caller
-    recomputes those with :func:`rotor_thrust_torque`)."""
+    """:func:`rotor_thrust_torque` of ``BEMT`` for loops vectorized across runs, from the
+    rotor's constants ``k``: the closed form only, NaN where it needs its series
+    (:func:`deviation_lanes`; the caller recomputes those with :func:`rotor_thrust_torque`)."""
     sgn = 1.0 if theta >= 0.0 else -1.0
-    T, Q = _bemt_nonneg(sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, True)
+    T, Q = _bemt_nonneg(sgn * theta, sgn * vc, k, R1, R0, True)
     return sgn * T, Q
 
 
@@ -212,17 +229,18 @@ def rotor_thrust_torque(
     ----------
     He and Han (2010), Eq. (7)-(10); derivation and repairs in docs/rotor.md.
     """
+    k = bemt_constants(rho, Omega, a, b, c, R1, R0, cd)
     if kind == BEMT:
         # the symmetry as an exact factor +-1, as in bemt_lanes (which has no branch)
         sgn = 1.0 if theta >= 0.0 else -1.0
-        T, Q = _bemt_nonneg(sgn * theta, sgn * vc, rho, Omega, a, b, c, R1, R0, cd, False)
+        T, Q = _bemt_nonneg(sgn * theta, sgn * vc, k, R1, R0, False)
         return sgn * T, Q
     if kind == PRINTED:
         T = _printed_thrust(theta, vc, rho, Omega, a, b, c, R1, R0)  # Eq. (7)
         if theta >= 0.0:
-            Q = _bemt_nonneg(theta, vc, rho, Omega, a, b, c, R1, R0, cd, False)[1]  # Eq. (8)
+            Q = _bemt_nonneg(theta, vc, k, R1, R0, False)[1]  # Eq. (8)
         else:
-            Q = _bemt_nonneg(-theta, -vc, rho, Omega, a, b, c, R1, R0, cd, False)[1]
+            Q = _bemt_nonneg(-theta, -vc, k, R1, R0, False)[1]
         return T, Q
     raise ValueError("unknown rotor model kind (BEMT = 0, PRINTED = 1)")
 

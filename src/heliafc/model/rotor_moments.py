@@ -59,6 +59,19 @@ def g2(r: float, m5: float, beta: float) -> float:
     return 2.0 * poly * q * math.sqrt(q) / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
 
 
+@jit_inline
+def _g12(r: float, m5: float, beta: float) -> tuple[float, float]:
+    """(:func:`g1`, :func:`g2`) at ``r``: the same arithmetic, the radicand and its square
+    root computed once for both."""
+    q = m5 + beta * r
+    if q <= 0.0:
+        return 0.0, 0.0
+    sq = math.sqrt(q)
+    v1 = 2.0 * (3.0 * beta * r - 2.0 * m5) * q * sq / (15.0 * beta * beta)  # Eq. (7)
+    poly = 15.0 * beta * beta * r * r - 12.0 * m5 * beta * r + 8.0 * m5 * m5
+    return v1, 2.0 * poly * q * sq / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
+
+
 @jit
 def series_needed(m5: float, beta: float, R1: float) -> bool:
     """Whether :func:`deviation_integrals` takes the series: ``|beta| R1 <= 0.25 m5``."""
@@ -99,12 +112,14 @@ def _deviation_series(
 
 @jit_inline
 def _deviation_closed(
-    m5: float, beta: float, R1: float, R0: float, s0: float
+    m5: float, beta: float, R1: float, R0: float, s0: float, p1: float, p2: float
 ) -> tuple[float, float, float, float]:
-    """The moments of :func:`deviation_integrals` by the antiderivatives (beta > 0)."""
-    m11 = g1(R1, m5, beta) - g1(R0, m5, beta) - s0 * pint(1, R1, R0)
-    m12 = g2(R1, m5, beta) - g2(R0, m5, beta) - s0 * pint(2, R1, R0)
-    p2 = pint(2, R1, R0)
+    """The moments of :func:`deviation_integrals` by the antiderivatives (beta > 0);
+    p1, p2: :func:`pint` of 1 and 2."""
+    g1_1, g2_1 = _g12(R1, m5, beta)
+    g1_0, g2_0 = _g12(R0, m5, beta)
+    m11 = g1_1 - g1_0 - s0 * p1
+    m12 = g2_1 - g2_0 - s0 * p2
     m21 = beta * p2 - 2.0 * s0 * m11
     m31 = beta * m12 - 2.0 * s0 * beta * p2 + 4.0 * s0 * s0 * m11
     return m11, m12, m21, m31
@@ -128,18 +143,19 @@ def deviation_integrals(
     s0 = math.sqrt(m5)
     if series_needed(m5, beta, R1):
         return _deviation_series(m5, beta, R1, R0, s0)
-    return _deviation_closed(m5, beta, R1, R0, s0)
+    return _deviation_closed(m5, beta, R1, R0, s0, pint(1, R1, R0), pint(2, R1, R0))
 
 
 @jit_inline
 def deviation_lanes(
-    m5: float, beta: float, R1: float, R0: float
+    m5: float, beta: float, R1: float, R0: float, p1: float, p2: float
 ) -> tuple[float, float, float, float]:
     """:func:`deviation_integrals` where it takes the antiderivatives, NaN where it would
     not (beta = 0 or the series): branch-free, for loops vectorized across runs, which
-    recompute the NaN cases with :func:`deviation_integrals`."""
+    recompute the NaN cases with :func:`deviation_integrals`; p1, p2: :func:`pint` of 1
+    and 2, given."""
     s0 = math.sqrt(m5)
-    m11, m12, m21, m31 = _deviation_closed(m5, beta, R1, R0, s0)
+    m11, m12, m21, m31 = _deviation_closed(m5, beta, R1, R0, s0, p1, p2)
     if beta == 0.0 or series_needed(m5, beta, R1):
         return math.nan, math.nan, math.nan, math.nan
     return m11, m12, m21, m31

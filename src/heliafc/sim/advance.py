@@ -49,9 +49,11 @@ from heliafc.sim.rk4_step import (
     check_state,
     measure,
     measure_accel,
+    measure_accel_given,
     normalize_quat,
     plant_step,
     rk4_held,
+    rk4_held_given,
     state_rotation,
 )
 
@@ -63,12 +65,14 @@ __all__ = [
     "init_metrics",
     "measure",
     "measure_accel",
+    "measure_accel_given",
     "normalize_quat",
     "plant_step",
     "record_at",
     "record_final",
     "record_step",
     "rk4_held",
+    "rk4_held_given",
     "saturate_inputs",
 ]
 

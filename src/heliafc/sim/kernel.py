@@ -42,18 +42,19 @@ from heliafc.control.controllers.dispatch import (
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.air import stage_wind
 from heliafc.model.layout import N_STATE, X_QUAT
-from heliafc.model.plant import plant_core_at, write_rhs
+from heliafc.model.loads import flap_trig
+from heliafc.model.plant import disturbance_tuple, plant_core_at, write_rhs
 from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
 from heliafc.sim.advance import (
     check_angles,
     check_state,
     finish_metrics,
     init_metrics,
-    measure_accel,
+    measure_accel_given,
     normalize_quat,
     record_at,
     record_step,
-    rk4_held,
+    rk4_held_given,
     saturate_inputs,
 )
 from heliafc.sim.kernel_layout import (
@@ -295,7 +296,7 @@ def run_kernel(
     Every ``opts[O_SPS]`` RK4 steps the controller measures the
     accelerations (plant right-hand side at the held inputs plus the sample's
     noise row), updates its state and sets new inputs, held until the next
-    sample (:func:`heliafc.sim.advance.rk4_held` per step). A continuous run calls
+    sample (:func:`heliafc.sim.rk4_step.rk4_held_given` per step). A continuous run calls
     :func:`run_continuous` instead (chosen by the caller, so that a sampled-only controller
     never compiles the continuous loop).
     """
@@ -311,12 +312,19 @@ def run_kernel(
     # R and the Euler angles of X, computed once per step (by the envelope check after it)
     quat_to_rot(X[X_QUAT : X_QUAT + 4], R)
     phi, theta, psi = euler_from_rot(R)
+    # the held inputs and their flapping sines and cosines, computed once per sample
+    uu = (u[0], u[1], u[2], u[3])
+    trig = flap_trig(u[0], u[1])
     for k in range(n_steps + 1):
         t = k * dt
         reference_at(ref0, ref_sines, t, ref)
-        if k % sps == 0 and k < n_steps:
+        sample = k % sps == 0 and k < n_steps
+        if sample:
             nz = noise[(k // sps) % noise.shape[0]]
-            measure_accel(P, opts, t, X, u, dist, nz, acc_meas, R, wp, air, wind, k)
+            # the disturbances at t, for the measurement and the step from t alike
+            d0 = measure_accel_given(
+                P, opts, t, X, uu, trig, dist, nz, acc_meas, R, wp, air, wind, k
+            )
             if not controller_update(
                 ctrl,
                 t,
@@ -339,12 +347,18 @@ def run_kernel(
                 status = ST_SINGULAR
                 break
             saturate_inputs(P, saturate, u_cmd, u)
+            uu = (u[0], u[1], u[2], u[3])
+            trig = flap_trig(u[0], u[1])
         n_rec = record_at(
             k, t, X, u, acc_meas, ref, phi, theta, psi, record_every, out, metrics, n_rec
         )
         if k == n_steps:
             break
-        rk4_held(P, plant_kind, rotor_kind, dt, t, X, u, dist, ks, Xs, wp, air, wind, k)
+        if not sample:
+            d0 = disturbance_tuple(dist, t, wp)
+        rk4_held_given(
+            P, plant_kind, rotor_kind, dt, t, X, uu, trig, d0, dist, ks, Xs, wp, air, wind, k
+        )
         status, phi, theta, psi = check_angles(X, R)
         if status != ST_OK:
             t = (k + 1) * dt

@@ -12,7 +12,7 @@ from heliafc._jit import jit, jit_inline, jit_unmanaged
 from heliafc.model.air import stage_wind
 from heliafc.model.layout import N_STATE, X_QUAT
 from heliafc.model.loads import flap_trig
-from heliafc.model.plant import disturbance_tuple, plant_core, plant_core_at, state_tuple
+from heliafc.model.plant import disturbance_tuple, plant_core, state_tuple
 from heliafc.model.rigid_body import euler_from_rot, rot_from_quat
 from heliafc.sim.kernel_layout import (
     ATTITUDE_LIMIT,
@@ -25,14 +25,19 @@ from heliafc.sim.kernel_layout import (
     ST_POSITION,
 )
 
+F4 = tuple[float, float, float, float]
+F9 = tuple[float, float, float, float, float, float, float, float, float]
+
 __all__ = [
     "check_angles",
     "check_state",
     "measure",
     "measure_accel",
+    "measure_accel_given",
     "normalize_quat",
     "plant_step",
     "rk4_held",
+    "rk4_held_given",
     "state_rotation",
 ]
 
@@ -91,14 +96,46 @@ def rk4_held(
     wind: np.ndarray,
     k: int,
 ) -> None:
-    """One RK4 step of the plant from ``t`` = ``k`` dt with ``u`` held, into ``X``.
+    """One RK4 step of the plant from ``t`` = ``k`` dt with ``u`` held, into ``X``
+    (:func:`rk4_held_given` with the flapping sines and cosines of ``u`` and the
+    disturbances at ``t`` computed here)."""
+    d0 = disturbance_tuple(dist, t, wp)
+    uu = (u[0], u[1], u[2], u[3])
+    rk4_held_given(
+        P, plant_kind, rotor_kind, dt, t, X, uu, flap_trig(u[0], u[1]), d0, dist, ks, Xs, wp,
+        air, wind, k,
+    )  # fmt: skip
+
+
+@jit_unmanaged
+def rk4_held_given(
+    P: np.ndarray,
+    plant_kind: int,
+    rotor_kind: int,
+    dt: float,
+    t: float,
+    X: np.ndarray,
+    uu: F4,
+    trig: F4,
+    d0: F9,
+    dist: np.ndarray,
+    ks: np.ndarray,
+    Xs: np.ndarray,
+    wp: np.ndarray,
+    air: Any,
+    wind: np.ndarray,
+    k: int,
+) -> None:
+    """One RK4 step of the plant from ``t`` = ``k`` dt with the inputs ``uu`` held, into
+    ``X``; ``trig``: :func:`~heliafc.model.loads.flap_trig` of them, ``d0``: the disturbance
+    sums at ``t`` (:func:`~heliafc.model.plant.disturbance_tuple`), both from the caller, who
+    may have them already (the measurement at a sample, the step before).
 
     Stage j at t + c_j dt from X + c_j dt k_{j-1}; the air carrier ``air`` and the wind
     table ``wind`` (:mod:`heliafc.model.air`), interpolated linearly to the stage time.
     The inputs, and so the flapping sines and cosines, are the same at every stage.
     """
-    uu = (u[0], u[1], u[2], u[3])
-    trig = flap_trig(u[0], u[1])
+    d = d0
     for j in range(4):
         if j == 0:
             ts, c = t, 0.0
@@ -111,7 +148,8 @@ def rk4_held(
             xs = state_tuple(Xs)
         if j != 2:  # stages 1 and 2 share their time, so their wind and disturbances
             wx, wy, wz = stage_wind(air, wind, k, c)
-            d = disturbance_tuple(dist, ts, wp)
+            if j != 0:
+                d = disturbance_tuple(dist, ts, wp)
         _, a, qd = plant_core(P, plant_kind, rotor_kind, air, xs, uu, trig, d, wx, wy, wz)
         for i in range(3):
             ks[j, i] = xs[3 + i]
@@ -167,14 +205,43 @@ def measure_accel(
 ) -> None:
     """Measured accelerations at ``t`` = ``k`` dt with the inputs ``u`` and the wind of
     step ``k`` (plant right-hand side plus the noise row) into ``acc_meas``; ``R`` of the
-    state."""
+    state (:func:`measure_accel_given`)."""
+    uu = (u[0], u[1], u[2], u[3])
+    trig = flap_trig(u[0], u[1])
+    measure_accel_given(P, opts, t, X, uu, trig, dist, noise_row, acc_meas, R, wp, air, wind, k)
+
+
+@jit_unmanaged
+def measure_accel_given(
+    P: np.ndarray,
+    opts: np.ndarray,
+    t: float,
+    X: np.ndarray,
+    uu: F4,
+    trig: F4,
+    dist: np.ndarray,
+    noise_row: np.ndarray,
+    acc_meas: np.ndarray,
+    R: np.ndarray,
+    wp: np.ndarray,
+    air: Any,
+    wind: np.ndarray,
+    k: int,
+) -> F9:
+    """:func:`measure_accel` at the inputs ``uu`` with their flapping sines and cosines
+    ``trig`` from the caller; returns the disturbance sums at ``t`` (for the RK4 step from
+    ``t``, :func:`rk4_held_given`)."""
     wx, wy, wz = stage_wind(air, wind, k, 0.0)
-    Rt, a, _ = plant_core_at(P, opts[O_PLANT], opts[O_ROTOR], air, X, u, dist, t, wp, wx, wy, wz)
+    d = disturbance_tuple(dist, t, wp)
+    Rt, a, _ = plant_core(
+        P, opts[O_PLANT], opts[O_ROTOR], air, state_tuple(X), uu, trig, d, wx, wy, wz
+    )
     for i in range(3):
         for j in range(3):
             R[i, j] = Rt[3 * i + j]
     for i in range(6):
         acc_meas[i] = a[i] + noise_row[i]
+    return d
 
 
 @jit_inline
