@@ -323,16 +323,18 @@ def run_batch_kernel(
     # the buffer holds the inputs of each run (and their flapping sines / cosines) from the
     # last sample on: written when they change, read by every right-hand side until the next
     _set_inputs(S, U, n)
+    k_sample, kn = 0, 0
     for k in range(n_steps + 1):
         t = k * dt
         reference_at(ref0, ref_sines, t, ref)
-        if k % sps == 0 and k < n_steps:
+        if k == k_sample and k < n_steps:  # k_sample, kn: as in heliafc.sim.kernel.run_kernel
             _measure_lanes(S, PL, plant_kind, rotor_kind, air, dist, t, wp, active, n)
-            kn = (k // sps) % noise.shape[1]
+            k_sample += sps
             n_left -= control_sample(
                 ctrl, t, h, kn, PL, Pc, saturate, noise, XC, scratch, result, n, consts
             )
             _set_inputs(S, U, n)
+            kn = kn + 1 if kn + 1 < noise.shape[1] else 0
         _record_lanes(
             k, t, x, U, acc_meas, ref, angles, record_every, out, metrics, n_rec, active, n
         )

@@ -29,6 +29,7 @@ Python (``NUMBA_DISABLE_JIT=1``).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -175,9 +176,11 @@ def run_continuous(
     n_rec = 0
     status = ST_OK
     t = 0.0
+    row = 0  # k % rows, without the integer division
     for k in range(n_steps + 1):
         t = k * dt
-        nz = noise[k % noise.shape[0]]
+        nz = noise[row]
+        row = row + 1 if row + 1 < noise.shape[0] else 0
         wx, wy, wz = stage_wind(air, wind, k, 0.0)
         if not _closed_loop_rhs(
             t,
@@ -315,16 +318,23 @@ def run_kernel(
     # the held inputs and their flapping sines and cosines, computed once per sample
     uu = (u[0], u[1], u[2], u[3])
     trig = flap_trig(u[0], u[1])
+    # the next sample's step and its noise row ((k // sps) % rows, kept without an integer
+    # division per step)
+    k_sample, row = 0, 0
+    # the disturbance sums at t_d (the last RK4 stage's), the next step's where its time
+    # rounds to the same value
+    t_d, d_next = math.nan, disturbance_tuple(dist, 0.0, wp)
     for k in range(n_steps + 1):
         t = k * dt
         reference_at(ref0, ref_sines, t, ref)
-        sample = k % sps == 0 and k < n_steps
+        # the disturbances at t, for the measurement and the step from t alike
+        d0 = d_next if t == t_d else disturbance_tuple(dist, t, wp)
+        sample = k == k_sample and k < n_steps
         if sample:
-            nz = noise[(k // sps) % noise.shape[0]]
-            # the disturbances at t, for the measurement and the step from t alike
-            d0 = measure_accel_given(
-                P, opts, t, X, uu, trig, dist, nz, acc_meas, R, wp, air, wind, k
-            )
+            nz = noise[row]
+            k_sample += sps
+            row = row + 1 if row + 1 < noise.shape[0] else 0
+            measure_accel_given(P, opts, t, X, uu, trig, d0, nz, acc_meas, R, air, wind, k)
             if not controller_update(
                 ctrl,
                 t,
@@ -354,11 +364,10 @@ def run_kernel(
         )
         if k == n_steps:
             break
-        if not sample:
-            d0 = disturbance_tuple(dist, t, wp)
-        rk4_held_given(
+        d_next = rk4_held_given(
             P, plant_kind, rotor_kind, dt, t, X, uu, trig, d0, dist, ks, Xs, wp, air, wind, k
         )
+        t_d = t + dt  # the last stage's time, t + 1.0 dt
         status, phi, theta, psi = check_angles(X, R)
         if status != ST_OK:
             t = (k + 1) * dt

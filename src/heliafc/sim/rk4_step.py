@@ -125,11 +125,13 @@ def rk4_held_given(
     air: Any,
     wind: np.ndarray,
     k: int,
-) -> None:
+) -> F9:
     """One RK4 step of the plant from ``t`` = ``k`` dt with the inputs ``uu`` held, into
     ``X``; ``trig``: :func:`~heliafc.model.loads.flap_trig` of them, ``d0``: the disturbance
     sums at ``t`` (:func:`~heliafc.model.plant.disturbance_tuple`), both from the caller, who
-    may have them already (the measurement at a sample, the step before).
+    may have them already (the measurement at a sample, the step before). Returns the
+    disturbance sums of the last stage, at ``t + dt`` (the next step's ``d0`` wherever
+    ``(k + 1) dt`` rounds to the same time).
 
     Stage j at t + c_j dt from X + c_j dt k_{j-1}; the air carrier ``air`` and the wind
     table ``wind`` (:mod:`heliafc.model.air`), interpolated linearly to the stage time.
@@ -160,6 +162,7 @@ def rk4_held_given(
     for i in range(N_STATE):
         X[i] += dt / 6.0 * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
     normalize_quat(X)
+    return d
 
 
 @jit_inline
@@ -207,8 +210,10 @@ def measure_accel(
     step ``k`` (plant right-hand side plus the noise row) into ``acc_meas``; ``R`` of the
     state (:func:`measure_accel_given`)."""
     uu = (u[0], u[1], u[2], u[3])
-    trig = flap_trig(u[0], u[1])
-    measure_accel_given(P, opts, t, X, uu, trig, dist, noise_row, acc_meas, R, wp, air, wind, k)
+    d = disturbance_tuple(dist, t, wp)
+    measure_accel_given(
+        P, opts, t, X, uu, flap_trig(u[0], u[1]), d, noise_row, acc_meas, R, air, wind, k
+    )
 
 
 @jit_unmanaged
@@ -219,20 +224,18 @@ def measure_accel_given(
     X: np.ndarray,
     uu: F4,
     trig: F4,
-    dist: np.ndarray,
+    d: F9,
     noise_row: np.ndarray,
     acc_meas: np.ndarray,
     R: np.ndarray,
-    wp: np.ndarray,
     air: Any,
     wind: np.ndarray,
     k: int,
-) -> F9:
+) -> None:
     """:func:`measure_accel` at the inputs ``uu`` with their flapping sines and cosines
-    ``trig`` from the caller; returns the disturbance sums at ``t`` (for the RK4 step from
-    ``t``, :func:`rk4_held_given`)."""
+    ``trig`` and the disturbance sums ``d`` at ``t`` from the caller (who shares them with
+    the RK4 step from ``t``, :func:`rk4_held_given`)."""
     wx, wy, wz = stage_wind(air, wind, k, 0.0)
-    d = disturbance_tuple(dist, t, wp)
     Rt, a, _ = plant_core(
         P, opts[O_PLANT], opts[O_ROTOR], air, state_tuple(X), uu, trig, d, wx, wy, wz
     )
@@ -241,7 +244,6 @@ def measure_accel_given(
             R[i, j] = Rt[3 * i + j]
     for i in range(6):
         acc_meas[i] = a[i] + noise_row[i]
-    return d
 
 
 @jit_inline
