@@ -79,12 +79,31 @@ def test_side_by_side_closed_forms_equal_the_full_function_bit_for_bit() -> None
     assert fallbacks > 0  # the grid reaches the series and theta = 0
 
 
-def test_shared_square_root_antiderivatives_equal_g1_and_g2() -> None:
-    """``_g12`` against :func:`g1` and :func:`g2`, bit for bit, the radicand's sign both ways."""
+def _antiderivatives(r: float, m5: float, beta: float) -> tuple[float, float]:
+    """Int r sqrt(m5 + beta r) dr and Int r^2 sqrt(m5 + beta r) dr (Eq. (7), (8)), written
+    out here in plain Python, each with its own square root; 0 where the radicand is <= 0."""
+    q = m5 + beta * r
+    if q <= 0.0:
+        return 0.0, 0.0
+    v1 = 2.0 * (3.0 * beta * r - 2.0 * m5) * q * math.sqrt(q) / (15.0 * beta * beta)
+    poly = 15.0 * beta * beta * r * r - 12.0 * m5 * beta * r + 8.0 * m5 * m5
+    return v1, 2.0 * poly * q * math.sqrt(q) / (105.0 * beta * beta * beta)
+
+
+def test_shared_square_root_antiderivatives_equal_the_written_out_ones() -> None:
+    """The compiled antiderivatives (one square root for both) against plain Python, bit for
+    bit, the radicand's sign both ways; their derivatives are the integrands."""
     rng = np.random.default_rng(5)
     for _ in range(500):
         r = float(rng.uniform(0.05, 1.0))
         m5 = float(rng.uniform(0.0, 400.0))
         beta = float(rng.uniform(-2000.0, 4000.0))
-        assert _g12(r, m5, beta) == (g1(r, m5, beta), g2(r, m5, beta))
+        want = _antiderivatives(r, m5, beta)
+        assert _g12(r, m5, beta) == want == (g1(r, m5, beta), g2(r, m5, beta))
     assert _g12(0.5, 1.0, -4.0) == (0.0, 0.0)  # the radicand is negative there
+    r, m5, beta, h = 0.6, 30.0, 500.0, 1e-5
+    d1 = (g1(r + h, m5, beta) - g1(r - h, m5, beta)) / (2 * h)
+    d2 = (g2(r + h, m5, beta) - g2(r - h, m5, beta)) / (2 * h)
+    root = math.sqrt(m5 + beta * r)
+    assert d1 == pytest.approx(r * root, rel=1e-8)
+    assert d2 == pytest.approx(r * r * root, rel=1e-8)

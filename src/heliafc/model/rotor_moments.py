@@ -40,29 +40,10 @@ def pint(k: int, R1: float, R0: float) -> float:
     return (R1 ** (k + 1) - R0 ** (k + 1)) / (k + 1)
 
 
-@jit
-def g1(r: float, m5: float, beta: float) -> float:
-    """Antiderivative of r sqrt(m5 + beta r); 0 where the radicand is <= 0. Eq. (7)."""
-    q = m5 + beta * r
-    if q <= 0.0:
-        return 0.0
-    return 2.0 * (3.0 * beta * r - 2.0 * m5) * q * math.sqrt(q) / (15.0 * beta * beta)  # Eq. (7)
-
-
-@jit
-def g2(r: float, m5: float, beta: float) -> float:
-    """Antiderivative of r^2 sqrt(m5 + beta r) (the n8 term of Eq. (8))."""
-    q = m5 + beta * r
-    if q <= 0.0:
-        return 0.0
-    poly = 15.0 * beta * beta * r * r - 12.0 * m5 * beta * r + 8.0 * m5 * m5
-    return 2.0 * poly * q * math.sqrt(q) / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
-
-
 @jit_inline
 def _g12(r: float, m5: float, beta: float) -> tuple[float, float]:
-    """(:func:`g1`, :func:`g2`) at ``r``: the same arithmetic, the radicand and its square
-    root computed once for both."""
+    """(:func:`g1`, :func:`g2`) at ``r``, the radicand and its square root computed once for
+    both; (0, 0) where the radicand is <= 0."""
     q = m5 + beta * r
     if q <= 0.0:
         return 0.0, 0.0
@@ -70,6 +51,18 @@ def _g12(r: float, m5: float, beta: float) -> tuple[float, float]:
     v1 = 2.0 * (3.0 * beta * r - 2.0 * m5) * q * sq / (15.0 * beta * beta)  # Eq. (7)
     poly = 15.0 * beta * beta * r * r - 12.0 * m5 * beta * r + 8.0 * m5 * m5
     return v1, 2.0 * poly * q * sq / (105.0 * beta * beta * beta)  # Eq. (8), n8 term
+
+
+@jit
+def g1(r: float, m5: float, beta: float) -> float:
+    """Antiderivative of r sqrt(m5 + beta r); 0 where the radicand is <= 0. Eq. (7)."""
+    return _g12(r, m5, beta)[0]
+
+
+@jit
+def g2(r: float, m5: float, beta: float) -> float:
+    """Antiderivative of r^2 sqrt(m5 + beta r) (the n8 term of Eq. (8))."""
+    return _g12(r, m5, beta)[1]
 
 
 @jit
