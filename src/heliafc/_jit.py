@@ -13,6 +13,12 @@ all of the package's sources (``<package>/__pycache__/numba/<hash>``, or
 ``<root>/<hash>`` with the root ``$HELIAFC_NUMBA_CACHE`` or numba's own
 ``$NUMBA_CACHE_DIR``): any source change starts a fresh cache, and
 caches of other versions unused for an hour are removed.
+
+The fast mode. With ``HELIAFC_FAST=1`` in the environment when heliafc is first imported,
+every function is compiled with the floating-point relaxations of :data:`FASTMATH` and
+with polynomial trigonometry (:mod:`heliafc._trig`), cached apart from the default
+compilation; results differ from the default ones by rounding (docs/architecture.md,
+"The fast mode"). Off by default; the mode of a process is fixed at its import.
 """
 
 from __future__ import annotations
@@ -29,16 +35,35 @@ from typing import Any, TypeVar
 from numba import __version__ as numba_version
 from numba import njit
 
-__all__ = ["CACHE_DIR", "inline_twin", "jit", "jit_inline", "jit_unmanaged"]
+__all__ = ["CACHE_DIR", "FAST", "FASTMATH", "inline_twin", "jit", "jit_inline", "jit_unmanaged"]
 
 F = TypeVar("F")
 
 _PACKAGE = Path(__file__).resolve().parent
 numba_config: Any = importlib.import_module("numba.core.config")
 
+#: The environment variable that turns the fast mode on (``1``) or off (``0``, unset).
+FAST_ENV = "HELIAFC_FAST"
+
+
+def _fast_mode() -> bool:
+    value = os.environ.get(FAST_ENV, "").strip()
+    if value not in ("", "0", "1"):
+        raise ValueError(f"environment variable {FAST_ENV}={value!r}: allowed are 0 and 1")
+    return value == "1"
+
+
+#: Whether this process runs the fast mode (see the module docstring).
+FAST = _fast_mode()
+#: numba's ``fastmath`` flags of the fast mode: contraction to fused multiply-adds (``contract``),
+#: reciprocals (``arcp``), approximate functions (``afn``), no signed zeros (``nsz``). Not
+#: ``nnan``/``ninf`` (the kernels test for NaN and inf) nor ``reassoc`` (the error-free sums
+#: of :mod:`heliafc._trig`'s reductions would be folded away). ``False`` by default.
+FASTMATH: Any = {"contract", "arcp", "afn", "nsz"} if FAST else False
+
 
 def _source_hash() -> str:
-    digest = hashlib.sha256(numba_version.encode())
+    digest = hashlib.sha256(numba_version.encode() + (b" fast" if FAST else b""))
     for path in sorted(_PACKAGE.rglob("*.py")):
         digest.update(path.relative_to(_PACKAGE).as_posix().encode())
         digest.update(path.read_bytes())
@@ -93,7 +118,7 @@ def _cache_dir() -> Iterator[None]:
 def jit(func: F) -> F:
     """Compile ``func`` with numba (``njit``, cached, numpy error model)."""
     with _cache_dir():
-        compiled: Any = njit(cache=True, error_model="numpy")(func)
+        compiled: Any = njit(cache=True, error_model="numpy", fastmath=FASTMATH)(func)
     return compiled
 
 
@@ -102,7 +127,9 @@ def jit_inline(func: F) -> F:
     per-sample functions of the kernel, whose call overhead with many array arguments
     would otherwise be paid at every sample."""
     with _cache_dir():
-        compiled: Any = njit(cache=True, error_model="numpy", inline="always")(func)
+        compiled: Any = njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")(
+            func
+        )
     return compiled
 
 
@@ -119,7 +146,7 @@ def jit_unmanaged(func: F) -> F:
     (docs/architecture.md, "The per-run kernel")."""
     options: dict[str, Any] = {"_nrt": False} if UNMANAGED else {}
     with _cache_dir():
-        compiled: Any = njit(cache=True, error_model="numpy", **options)(func)
+        compiled: Any = njit(cache=True, error_model="numpy", fastmath=FASTMATH, **options)(func)
     return compiled
 
 
@@ -149,6 +176,6 @@ def inline_twin(func: Any) -> Any:
                 scope[name] = inline_twin(callee)
         clone = types.FunctionType(py.__code__, scope, py.__name__, py.__defaults__, py.__closure__)
         clone.__qualname__, clone.__doc__ = py.__qualname__, py.__doc__
-        twin = njit(error_model="numpy", inline="always")(clone)
+        twin = njit(error_model="numpy", fastmath=FASTMATH, inline="always")(clone)
         _TWINS[id(func)] = twin
     return twin

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit, jit_unmanaged
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
 from heliafc.model.loads import design_loads4
@@ -85,9 +84,9 @@ def estimate_disturbance(
         P,
         acc,
         rot_tuple(R),
-        math.sin(phi),
-        math.cos(phi),
-        math.cos(theta),
+        _trig.sin(phi),
+        _trig.cos(phi),
+        _trig.cos(theta),
         w[0],
         w[1],
         w[2],

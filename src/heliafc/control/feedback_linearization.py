@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit, jit_unmanaged
 from heliafc.model.layout import P_G, P_IXX, P_IYY, P_IZZ, P_M
 from heliafc.model.rigid_body import rot_tuple
@@ -135,10 +136,10 @@ def fl_terms(
     f = fl_terms_s(
         P,
         rot_tuple(R),
-        math.sin(phi),
-        math.cos(phi),
-        math.cos(theta),
-        math.tan(theta),
+        _trig.sin(phi),
+        _trig.cos(phi),
+        _trig.cos(theta),
+        _trig.tan(theta),
         w[0],
         w[1],
         w[2],
@@ -213,7 +214,7 @@ def error_states(
     own T_M and T_M'.
     """
     e = error_states_s(
-        P, x, rot_tuple(R), math.sin(phi), math.cos(phi), math.cos(theta), psi, TM, TMd, ref
+        P, x, rot_tuple(R), _trig.sin(phi), _trig.cos(phi), _trig.cos(theta), psi, TM, TMd, ref
     )
     for i in range(12):
         ex[i] = e[i]

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit_inline
 from heliafc.model.streams import GUST_STREAM, stream
 
@@ -232,6 +233,6 @@ def disturbance_at(table: np.ndarray, t: float, out: np.ndarray) -> None:
             continue
         scale = 1.0
         if kind == FORCE_SINE or kind == MOMENT_SINE:
-            scale = math.sin(table[row, D_OMEGA] * t + table[row, D_PHASE])
+            scale = _trig.sin(table[row, D_OMEGA] * t + table[row, D_PHASE])
         for k in range(3):
             out[base + k] += scale * table[row, D_AX + k]

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit, jit_inline
 from heliafc.model.air import AERO_AIRSPEED
 from heliafc.model.layout import (
@@ -83,7 +84,7 @@ Wrench = tuple[float, float, float, float, float, float]
 @jit
 def flap_trig(a1s: float, b1s: float) -> tuple[float, float, float, float]:
     """(sin a1s, cos a1s, sin b1s, cos b1s) of the flapping inputs, for :func:`wrench`."""
-    return math.sin(a1s), math.cos(a1s), math.sin(b1s), math.cos(b1s)
+    return _trig.sin(a1s), _trig.cos(a1s), _trig.sin(b1s), _trig.cos(b1s)
 
 
 @jit

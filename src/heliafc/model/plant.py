@@ -32,6 +32,7 @@ from heliafc.model.loads import (
     wind_loads,
     wrench,
 )
+from heliafc.model.rigid_body import rot_entries
 
 __all__ = [
     "DESIGN",
@@ -70,22 +71,6 @@ def state_tuple(x: np.ndarray) -> tuple[float, ...]:
         x[10],
         x[11],
         x[12],
-    )
-
-
-@jit
-def _rotation(q0: float, q1: float, q2: float, q3: float) -> F9:
-    """Eq. (1): R (body -> NED) of the unit quaternion, row by row."""
-    return (
-        1.0 - 2.0 * (q2 * q2 + q3 * q3),
-        2.0 * (q1 * q2 - q0 * q3),
-        2.0 * (q1 * q3 + q0 * q2),
-        2.0 * (q1 * q2 + q0 * q3),
-        1.0 - 2.0 * (q1 * q1 + q3 * q3),
-        2.0 * (q2 * q3 - q0 * q1),
-        2.0 * (q1 * q3 - q0 * q2),
-        2.0 * (q2 * q3 + q0 * q1),
-        1.0 - 2.0 * (q1 * q1 + q2 * q2),
     )
 
 
@@ -149,7 +134,7 @@ def plant_core(
     derivative (4); the rest of x' is the velocity. ``P``: the parameter vector
     (an array, or a tuple in loops across runs).
     """
-    Rt = _rotation(x[6], x[7], x[8], x[9])
+    Rt = rot_entries(x[6], x[7], x[8], x[9])
     p, q, r = x[10], x[11], x[12]
     if still_air(air):  # a compile-time constant: the wind code is not compiled in still air
         vby, vbz = _body_vyz(Rt, x[3], x[4], x[5])
@@ -170,7 +155,7 @@ def plant_core_lanes(
     """:func:`plant_core` of the truth plant in still air with the bemt rotor as loops across
     runs take it (:func:`~heliafc.model.loads.still_loads_lanes`: NaN where the rotor's
     moments need their series)."""
-    Rt = _rotation(x[6], x[7], x[8], x[9])
+    Rt = rot_entries(x[6], x[7], x[8], x[9])
     vby, vbz = _body_vyz(Rt, x[3], x[4], x[5])
     w = still_loads_lanes(P, u, trig, vby, vbz, x[10], x[11], x[12])
     a, qd = _dynamics(P, Rt, w, d, x)

@@ -37,6 +37,7 @@ from heliafc.sim.batch_lanes import (
     B_ACC,
     B_CT,
     B_D,
+    B_EUL,
     B_OK,
     B_OUT,
     B_PSI,
@@ -71,6 +72,7 @@ F9 = tuple[float, float, float, float, float, float, float, float, float]
 R_STATUS, R_T_END = 0, 1
 
 _fl_law = inline_twin(fl_law)
+_attitude_trig = inline_twin(trig)
 _estimate = inline_twin(estimate_disturbance_s)
 
 
@@ -260,7 +262,6 @@ def _sample_hinf(
     saturate: bool,
     noise: np.ndarray,
     kn: int,
-    angles: np.ndarray,
     acc_meas: np.ndarray,
     ref: np.ndarray,
     XC: np.ndarray,
@@ -275,18 +276,19 @@ def _sample_hinf(
     """The sample of ``hinf`` (``afc`` False) or ``afc_hinf`` across the runs (the steps of
     :func:`~heliafc.control.controllers.hinf.afc_hinf_update` in its order); the number of
     runs that end."""
+    for b in range(LANES):  # the angles of the state: the rows B_EUL (the batched kernel's)
+        sph, cph, cth, tth = _attitude_trig(S[B_EUL * LANES + b], S[(B_EUL + 1) * LANES + b])
+        S[B_CT * LANES + b] = sph
+        S[(B_CT + 1) * LANES + b] = cph
+        S[(B_CT + 2) * LANES + b] = cth
+        S[(B_CT + 3) * LANES + b] = tth
+        S[B_PSI * LANES + b] = S[(B_EUL + 2) * LANES + b]
     for b in range(n):
         if not active[b]:
             continue
         _measure(S, noise, kn, b, acc_meas)
         for i in range(6):
             S[(B_ACC + i) * LANES + b] = acc_meas[b, i]
-        sph, cph, cth, tth = trig(angles[b, 0], angles[b, 1])
-        S[B_CT * LANES + b] = sph
-        S[(B_CT + 1) * LANES + b] = cph
-        S[(B_CT + 2) * LANES + b] = cth
-        S[(B_CT + 3) * LANES + b] = tth
-        S[B_PSI * LANES + b] = angles[b, 2]
         S[B_TM * LANES + b] = XC[b, 0]
         S[(B_TM + 1) * LANES + b] = XC[b, 1]
     for b in range(n, LANES):  # the spare lanes compute a copy of the first run, unread
@@ -341,9 +343,9 @@ def _impl(code: int) -> Callable[..., int]:
         afc = code == AFC_HINF
 
         def impl(ctrl, t, h, kn, PL, Pc, saturate, noise, XC, scratch, result, n, consts):
-            S, active, U, _, _, angles, acc_meas, work, _, _, u_cmd, ref, _, _ = scratch
+            S, active, U, _, _, _, acc_meas, work, _, _, u_cmd, ref, _, _ = scratch
             return _sample_hinf(
-                afc, ctrl.cp, t, h, S, PL, saturate, noise, kn, angles, acc_meas, ref, XC, U,
+                afc, ctrl.cp, t, h, S, PL, saturate, noise, kn, acc_meas, ref, XC, U,
                 u_cmd, work, active, result, n, consts,
             )  # fmt: skip
     else:

@@ -10,9 +10,12 @@ with its parameter draw and seed. Per step:
   (:mod:`heliafc.sim.batch_lanes`): the measurement at each sample and the four RK4 stages;
   a run whose bemt moments need their series is recomputed with the scalar rotor;
 - the RK4 combinations and the quaternion normalization run as flat loops over the buffer;
-- the flapping sines and cosines, the controller (:func:`controller_update`), the metrics,
-  the recording and the envelope checks run one run at a time, with the per-run kernel's
-  functions.
+- the flapping sines and cosines and the Euler angles of the state run across the runs
+  too, with the inlined twins of the per-run kernel's functions (vectorized where the
+  trigonometry is polynomial, the fast mode; one run after the other with the math
+  library's);
+- the controller (:func:`controller_update`), the metrics, the recording and the envelope
+  checks run one run at a time, with the per-run kernel's functions.
 
 The operations on each run are those of :func:`heliafc.sim.kernel.run_kernel`'s sampled
 loop in the same order, so its results equal the per-run kernel's bit for bit (tested for
@@ -26,20 +29,20 @@ from typing import Any
 
 import numpy as np
 
-from heliafc._jit import jit_inline, jit_unmanaged
+from heliafc._jit import inline_twin, jit_inline, jit_unmanaged
 from heliafc.control.controllers.interface import WORK_SIZE
 from heliafc.model.layout import N_PARAM, N_STATE, X_QUAT
 from heliafc.model.loads import DESIGN, ROTOR_LINEAR, flap_trig
 from heliafc.model.plant import disturbance_tuple
-from heliafc.model.rigid_body import euler_from_rot, quat_to_rot
+from heliafc.model.rigid_body import euler_angles, rot_entries
 from heliafc.sim.advance import (
-    check_angles,
     finish_metrics,
     init_metrics,
     record_at,
 )
 from heliafc.sim.batch_control import control_sample, lane_constants
 from heliafc.sim.batch_lanes import (
+    B_EUL,
     B_K,
     B_OUT,
     B_P,
@@ -64,11 +67,16 @@ from heliafc.sim.kernel_layout import (
     ST_OK,
 )
 from heliafc.sim.reference import reference_at
+from heliafc.sim.rk4_step import attitude_status, envelope_status
 
 __all__ = ["batch_scratch", "run_batch_kernel"]
 
 # Result columns: exit code, time of the end, rows recorded.
 R_STATUS, R_T_END, R_N_REC = 0, 1, 2
+
+_flap_trig = inline_twin(flap_trig)
+_rot_entries = inline_twin(rot_entries)
+_euler_angles = inline_twin(euler_angles)
 
 
 @jit_inline
@@ -79,11 +87,25 @@ def _set_inputs(S: np.ndarray, U: np.ndarray, n: int) -> None:
         src = b if b < n else 0
         for i in range(4):
             S[(B_U + i) * LANES + b] = U[src, i]
-        sa, ca, sb, cb = flap_trig(U[src, 0], U[src, 1])
+    for b in range(LANES):
+        sa, ca, sb, cb = _flap_trig(S[B_U * LANES + b], S[(B_U + 1) * LANES + b])
         S[B_TRIG * LANES + b] = sa
         S[(B_TRIG + 1) * LANES + b] = ca
         S[(B_TRIG + 2) * LANES + b] = sb
         S[(B_TRIG + 3) * LANES + b] = cb
+
+
+@jit_inline
+def _attitude_lanes(S: np.ndarray) -> None:
+    """The ZYX Euler angles of every run's state (:func:`~heliafc.sim.rk4_step.check_angles`'
+    rotation and angles) into the rows ``B_EUL``."""
+    for b in range(LANES):
+        q = (B_X + X_QUAT) * LANES + b
+        Rt = _rot_entries(S[q], S[q + LANES], S[q + 2 * LANES], S[q + 3 * LANES])
+        phi, theta, psi = _euler_angles(Rt[0], Rt[3], Rt[6], Rt[7], Rt[8])
+        S[B_EUL * LANES + b] = phi
+        S[(B_EUL + 1) * LANES + b] = theta
+        S[(B_EUL + 2) * LANES + b] = psi
 
 
 @jit_inline
@@ -223,20 +245,28 @@ def _check_lanes(
     S: np.ndarray,
     t_next: float,
     x: np.ndarray,
-    R: np.ndarray,
     angles: np.ndarray,
     active: np.ndarray,
     result: np.ndarray,
     n: int,
 ) -> int:
-    """The envelope checks of every active run after a step (its state, ``R`` and Euler
-    angles gathered from the buffer); the runs that end there drop out. Returns how many."""
+    """The envelope checks of every active run after a step
+    (:func:`~heliafc.sim.rk4_step.check_angles`: its state gathered from the buffer, its
+    Euler angles from :func:`_attitude_lanes`); the runs that end there drop out. Returns
+    how many."""
+    _attitude_lanes(S)
     ended = 0
     for b in range(n):
         if not active[b]:
             continue
         _gather(S, b, x[b])
-        status, angles[b, 0], angles[b, 1], angles[b, 2] = check_angles(x[b], R[b])
+        status = envelope_status(x[b])
+        phi, theta, psi = 0.0, 0.0, 0.0
+        if status == ST_OK:
+            phi, theta = S[B_EUL * LANES + b], S[(B_EUL + 1) * LANES + b]
+            psi = S[(B_EUL + 2) * LANES + b]
+            status = attitude_status(phi, theta)
+        angles[b, 0], angles[b, 1], angles[b, 2] = phi, theta, psi
         if status != ST_OK:
             active[b] = False
             ended += 1
@@ -308,6 +338,7 @@ def run_batch_kernel(
             S[(B_P + i) * LANES + b] = PL[src, i]
         for i in range(N_STATE):
             S[(B_X + i) * LANES + b] = X0[src, i]
+    _attitude_lanes(S)
     for b in range(n):
         active[b] = True
         n_rec[b] = 0
@@ -315,8 +346,8 @@ def run_batch_kernel(
             U[b, i] = U0[b, i]
         init_metrics(metrics[b])
         _gather(S, b, x[b])
-        quat_to_rot(x[b, X_QUAT : X_QUAT + 4], R[b])
-        angles[b, 0], angles[b, 1], angles[b, 2] = euler_from_rot(R[b])
+        for i in range(3):
+            angles[b, i] = S[(B_EUL + i) * LANES + b]
         result[b, R_STATUS] = ST_OK
     n_left = n
     consts = lane_constants(ctrl, Pc)
@@ -341,7 +372,7 @@ def run_batch_kernel(
         if k == n_steps or n_left == 0:
             break
         _rk4_lanes(S, PL, plant_kind, rotor_kind, air, dist, dt, t, wp, active, n)
-        n_left -= _check_lanes(S, (k + 1) * dt, x, R, angles, active, result, n)
+        n_left -= _check_lanes(S, (k + 1) * dt, x, angles, active, result, n)
     for b in range(n):
         if active[b]:
             result[b, R_T_END] = n_steps * dt

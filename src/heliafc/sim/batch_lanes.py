@@ -57,7 +57,9 @@ B_TDD = B_UC + 4
 B_OK = B_TDD + 1
 # the AFC prefilter states (heliafc.sim.batch_prefilter)
 B_Z = B_OK + 1
-N_ROWS = B_Z + 13
+# the ZYX Euler angles of the state (heliafc.sim.batch_kernel)
+B_EUL = B_Z + 13
+N_ROWS = B_EUL + 3
 
 
 @jit_inline

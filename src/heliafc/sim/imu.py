@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit, jit_inline
 from heliafc.model.layout import P_G, X_OMEGA
 from heliafc.sim.devices_layout import (
@@ -154,7 +155,7 @@ def raw_specific_force(
         f[i] = (1.0 + dev[D_SCALE + i]) * sf + dev[D_BIAS + i] + noise_row[i]
     for k in range(int(dev[D_NVIB])):
         base = D_VIB + VIB_SIZE * k
-        s = math.sin(dev[base] * t + dev[base + 1])
+        s = _trig.sin(dev[base] * t + dev[base + 1])
         for i in range(3):
             f[i] += dev[base + 2 + i] * s
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit
 from heliafc.sim.waypoints import add_waypoints, setpoint
 
@@ -91,7 +92,7 @@ def reference_at(base: np.ndarray, sines: np.ndarray, t: float, ref: np.ndarray)
         ax = int(sines[j, 0])
         a, w, f = sines[j, 1], sines[j, 2], sines[j, 3]
         arg = w * t + f
-        s, c = math.sin(arg), math.cos(arg)
+        s, c = _trig.sin(arg), _trig.cos(arg)
         ref[ax] += a * s  # value
         ref[4 + ax] += a * w * c  # first derivative
         ref[8 + ax] -= a * w * w * s  # second

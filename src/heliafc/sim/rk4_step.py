@@ -29,8 +29,10 @@ F4 = tuple[float, float, float, float]
 F9 = tuple[float, float, float, float, float, float, float, float, float]
 
 __all__ = [
+    "attitude_status",
     "check_angles",
     "check_state",
+    "envelope_status",
     "measure",
     "measure_accel",
     "measure_accel_given",
@@ -50,19 +52,36 @@ def state_rotation(x: np.ndarray, R: np.ndarray) -> None:
 
 
 @jit_inline
+def envelope_status(x: np.ndarray) -> int:
+    """The exit code of the state ``x`` before its attitude: not finite, or out of the
+    position envelope, or ``ST_OK``."""
+    for i in range(N_STATE):
+        if not math.isfinite(x[i]):
+            return ST_NONFINITE
+    if abs(x[0]) > POSITION_LIMIT or abs(x[1]) > POSITION_LIMIT or abs(x[2]) > POSITION_LIMIT:
+        return ST_POSITION
+    return ST_OK
+
+
+@jit_inline
+def attitude_status(phi: float, theta: float) -> int:
+    """The exit code of the Euler angles ``phi``, ``theta``: out of the attitude envelope,
+    or ``ST_OK``."""
+    if abs(phi) >= ATTITUDE_LIMIT or abs(theta) >= ATTITUDE_LIMIT:
+        return ST_ATTITUDE
+    return ST_OK
+
+
+@jit_inline
 def check_angles(x: np.ndarray, R: np.ndarray) -> tuple[int, float, float, float]:
     """(exit code, phi, theta, psi) of the state ``x``: the envelope checks, and ``R`` and
     the ZYX Euler angles of its attitude (zeros when it is not finite or out of range)."""
-    for i in range(N_STATE):
-        if not math.isfinite(x[i]):
-            return ST_NONFINITE, 0.0, 0.0, 0.0
-    if abs(x[0]) > POSITION_LIMIT or abs(x[1]) > POSITION_LIMIT or abs(x[2]) > POSITION_LIMIT:
-        return ST_POSITION, 0.0, 0.0, 0.0
+    status = envelope_status(x)
+    if status != ST_OK:
+        return status, 0.0, 0.0, 0.0
     state_rotation(x, R)
     phi, theta, psi = euler_from_rot(R)
-    if abs(phi) >= ATTITUDE_LIMIT or abs(theta) >= ATTITUDE_LIMIT:
-        return ST_ATTITUDE, phi, theta, psi
-    return ST_OK, phi, theta, psi
+    return attitude_status(phi, theta), phi, theta, psi
 
 
 @jit

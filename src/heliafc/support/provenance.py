@@ -7,7 +7,7 @@ import subprocess
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["git_revision", "machine", "package_version"]
+__all__ = ["fast_mode_entry", "git_revision", "machine", "package_version"]
 
 
 def package_version() -> str:
@@ -53,3 +53,11 @@ def machine() -> str:
 
     cpu = platform.processor() or platform.machine()
     return f"{os.cpu_count()} cores, {cpu}, {platform.system()}, Python {platform.python_version()}"
+
+
+def fast_mode_entry() -> dict[str, bool]:
+    """``{"fast_mode": True}`` in a process of the fast mode (:data:`heliafc._jit.FAST`), else
+    ``{}``: the entry a manifest gets, so that default-mode manifests keep their content."""
+    from heliafc._jit import FAST
+
+    return {"fast_mode": True} if FAST else {}

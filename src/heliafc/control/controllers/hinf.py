@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.afc_prefilter import afc_offsets, affine_rows, dot, dot3
 from heliafc.control.estimate import estimate_disturbance_s
@@ -65,7 +66,7 @@ _W_Z = 15
 @jit
 def trig(phi: float, theta: float) -> F4:
     """(sin phi, cos phi, cos theta, tan theta), each computed once per sample."""
-    return math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta)
+    return _trig.sin(phi), _trig.cos(phi), _trig.cos(theta), _trig.tan(theta)
 
 
 @jit_inline
@@ -334,7 +335,7 @@ def hinf_prefilter_rhs(
     nzp, nzy = int(cp[C_NZP]), int(cp[C_NZY])
     a_p, b_p, _, _, _, a_y, b_y, _, _, _ = afc_offsets(C_AFC, nzp, nzy)
     d = estimate_disturbance_s(
-        Pc, acc, rot_tuple(R), math.sin(phi), math.cos(phi), math.cos(theta), x[10], x[11], x[12], xc[0],
+        Pc, acc, rot_tuple(R), _trig.sin(phi), _trig.cos(phi), _trig.cos(theta), x[10], x[11], x[12], xc[0],
         u_applied,
     )  # fmt: skip
     affine_rows(cp, a_p, b_p, nzp, xc, 2, d, dxc, 2)

@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.indi_design import IndiTuning, butterworth
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
@@ -160,12 +161,12 @@ def thrust_vector_jacobian(
     :func:`~heliafc.control.feedback_linearization.solve4` solves the 3 x 3 system.
     """
     g = _thrust_vector_jacobian_s(
-        math.sin(phi),
-        math.cos(phi),
-        math.sin(theta),
-        math.cos(theta),
-        math.sin(psi),
-        math.cos(psi),
+        _trig.sin(phi),
+        _trig.cos(phi),
+        _trig.sin(theta),
+        _trig.cos(theta),
+        _trig.sin(psi),
+        _trig.cos(psi),
         T,
         m,
     )
@@ -210,10 +211,10 @@ def euler_to_body_accel(
     the attitude (phi, theta) and body rates ``w``: eta'' = E alpha + E' w with
     eta' = E w (Eq. 15), solved as alpha = E^-1 (eta'' - E' w)."""
     alpha[0], alpha[1], alpha[2] = _euler_to_body_accel_s(
-        math.sin(phi),
-        math.cos(phi),
-        math.sin(theta),
-        math.cos(theta),
+        _trig.sin(phi),
+        _trig.cos(phi),
+        _trig.sin(theta),
+        _trig.cos(theta),
         w[0],
         w[1],
         w[2],
@@ -280,8 +281,8 @@ def indi_update(
     is singular (thrust ~ 0, roll or pitch ~ 90 deg) or the inputs are not finite."""
     m = Pc[P_M]
     T_applied = Pc[S_TM1] * u_applied[2] + Pc[S_TM2]  # Eq. (30) at the applied inputs
-    sph, cph = math.sin(phi), math.cos(phi)
-    sth, cth = math.sin(theta), math.cos(theta)
+    sph, cph = _trig.sin(phi), _trig.cos(phi)
+    sth, cth = _trig.sin(theta), _trig.cos(theta)
     if (
         not T_applied > _MIN_THRUST_FRACTION * m * Pc[P_G]
         or abs(cth) < _MIN_COS
@@ -294,7 +295,7 @@ def indi_update(
     r0 = _acceleration_increment(cp, x, ref, f, 0)
     r1 = _acceleration_increment(cp, x, ref, f, 1)
     r2 = _acceleration_increment(cp, x, ref, f, 2)
-    g = _thrust_vector_jacobian_s(sph, cph, sth, cth, math.sin(psi), math.cos(psi), T_applied, m)
+    g = _thrust_vector_jacobian_s(sph, cph, sth, cth, _trig.sin(psi), _trig.cos(psi), T_applied, m)
     ok, sol0, sol1, sol2, _ = solve4_s(
         g[0], g[1], g[2], 0.0,
         g[3], g[4], g[5], 0.0,
@@ -309,7 +310,7 @@ def indi_update(
     theta_c = min(max(f[CH_ATT + 1] + sol1, -tilt), tilt)
     # Attitude: Euler accelerations, then body angular accelerations.
     p, q, r = x[X_OMEGA], x[X_OMEGA + 1], x[X_OMEGA + 2]
-    phid = p + (q * sph + r * cph) * math.tan(theta)
+    phid = p + (q * sph + r * cph) * _trig.tan(theta)
     thetad = q * cph - r * sph
     psid = (q * sph + r * cph) / cth  # Eq. (15)
     eta0 = cp[C_WA2] * (phi_c - phi) - cp[C_2ZWA] * phid

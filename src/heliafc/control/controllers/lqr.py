@@ -16,12 +16,12 @@ is data (``data/tunings/lqr.toml``), written by
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit_inline
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.control.controllers.tuning import load_tuning, tuning_path
@@ -71,7 +71,7 @@ def lqr_update(
     work: np.ndarray,
 ) -> bool:
     """One sample of ``lqr``: u = u_hover - K (xi - xi_ref) (``work`` is not used)."""
-    c, s = math.cos(psi), math.sin(psi)
+    c, s = _trig.cos(psi), _trig.sin(psi)
     ex, ey = x[0] - ref[0], x[1] - ref[1]
     evx, evy = x[3] - ref[4], x[4] - ref[5]  # reference velocity as feed-forward
     d = (

@@ -44,6 +44,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from heliafc import _trig
 from heliafc._jit import jit, jit_inline
 from heliafc.control.controllers.interface import ControllerData, ControllerSetup
 from heliafc.model.inverse_aero import inverse_aero_s
@@ -179,7 +180,7 @@ def pid_update(
     norm = math.sqrt(fx * fx + fy * fy + fz * fz)
     # R_d = work[_W_RD:], row-major, columns b1, b2, b3
     b3x, b3y, b3z = fx / norm, fy / norm, fz / norm
-    cy, sy = math.cos(ref[3]), math.sin(ref[3])
+    cy, sy = _trig.cos(ref[3]), _trig.sin(ref[3])
     b1x, b1y, b1z = cy * b3z, sy * b3z, -sy * b3y - cy * b3x  # y_C x b3, y_C = [-sy, cy, 0]
     n1 = math.sqrt(b1x * b1x + b1y * b1y + b1z * b1z)
     b1x, b1y, b1z = b1x / n1, b1y / n1, b1z / n1

@@ -56,6 +56,12 @@ def add_montecarlo_arguments(parser: argparse.ArgumentParser) -> argparse.Argume
         help="runs that record a position-error trace for the envelope figure (default 50)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--fast",
+        action="store_true",
+        help="the fast mode (HELIAFC_FAST=1): fused multiply-adds and polynomial trigonometry, "
+        "results within rounding of the default ones (docs/architecture.md, The fast mode)",
+    )
     return parser
 
 

@@ -28,6 +28,7 @@ from heliafc.experiments.campaign.store import fingerprint, load_records, new_ma
 from heliafc.experiments.campaign.worker import BatchFn, Plan, RunFn
 from heliafc.params import Helicopter, load_helicopter
 from heliafc.support.progress import progress_bar
+from heliafc.support.provenance import fast_mode_entry
 
 __all__ = [
     "BATCH_CHUNK",
@@ -192,6 +193,7 @@ def campaign_plan(
         trace_runs=min(trace[0], int(runs)),
         trace_points=trace[1],
         design=scen.load_design() if hasattr(scen, "load_design") else None,
+        fast_mode=bool(fast_mode_entry()),
     )
 
 
@@ -292,6 +294,7 @@ def run_campaign(
         "controllers": [c for c, _ in plan.configs],
         "seed": int(seed),
         "vary": [str(s) for s in specs],
+        **fast_mode_entry(),
     }
     manifest = new_manifest(identity, int(runs), int(trace_runs))
     out = Path(out_dir)

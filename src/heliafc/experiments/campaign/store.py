@@ -45,7 +45,7 @@ RUNS_DIR = "runs"
 INFLIGHT_DIR = ".inflight"
 MANIFEST = "campaign.json"
 #: Manifest entries that must match for ``--resume``; ``runs`` may grow (an extension).
-_IDENTITY_KEYS = ("scenario", "fingerprint", "controllers", "seed", "vary")
+_IDENTITY_KEYS = ("scenario", "fingerprint", "controllers", "seed", "vary", "fast_mode")
 
 
 def fingerprint(helicopter: Helicopter, configs: Sequence[tuple[str, SimConfig]]) -> str:
@@ -75,11 +75,11 @@ def new_manifest(identity: dict[str, Any], runs: int, trace_runs: int) -> dict[s
 def _check_same_campaign(out: Path, old: dict[str, Any], new: dict[str, Any], traced: int) -> None:
     """Refuse ``--resume`` on ``out`` unless ``new`` is ``old``, possibly with more runs."""
     for key in _IDENTITY_KEYS:
-        if old.get(key) != new[key]:
+        if old.get(key) != new.get(key):
             what = "scenario content" if key == "fingerprint" else key
             raise CampaignError(
                 f"--resume: {out} holds a different campaign ({what}: "
-                f"{json.dumps(old.get(key))} there, {json.dumps(new[key])} here); "
+                f"{json.dumps(old.get(key))} there, {json.dumps(new.get(key))} here); "
                 "use the original arguments or another --out"
             )
     old_runs = old.get("runs")

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from heliafc.experiments.campaign.entries import failed_entry, put_entry
+from heliafc.experiments.campaign.errors import CampaignError
 from heliafc.experiments.campaign.seeding import VarySpec, draw_parameters, run_seed
 from heliafc.experiments.campaign.store import INFLIGHT_DIR, write_record
 from heliafc.params import Helicopter, ParameterError
@@ -30,6 +31,7 @@ __all__ = [
     "BatchFn",
     "Plan",
     "RunFn",
+    "check_mode",
     "crashed_record",
     "failed_entry",
     "ignore_sigint",
@@ -94,6 +96,9 @@ class Plan:
     design : Helicopter or None
         The controllers' design model (the scenario's ``[controllers] design``);
         None: the nominal helicopter.
+    fast_mode : bool
+        Whether the campaign runs in the fast mode (:data:`heliafc._jit.FAST`); a worker
+        of the other mode refuses its runs.
     """
 
     helicopter: Helicopter
@@ -104,6 +109,7 @@ class Plan:
     trace_runs: int
     trace_points: int
     design: Helicopter | None = None
+    fast_mode: bool = False
 
 
 def crashed_record(plan: Plan, run_id: int, reason: str = CRASH_REASON) -> dict[str, Any]:
@@ -244,6 +250,19 @@ class _OneOf:
         return self.batch_fn([helicopter], [config])[0]
 
 
+def check_mode(plan: Plan) -> None:
+    """Refuse to run ``plan`` in a process of the other arithmetic mode (a worker started
+    with or without ``HELIAFC_FAST=1`` unlike the campaign)."""
+    from heliafc._jit import FAST
+
+    if plan.fast_mode != FAST:
+        want, have = ("fast", "default") if plan.fast_mode else ("default", "fast")
+        raise CampaignError(
+            f"this campaign runs in the {want} mode and this worker process in the {have} "
+            "mode: start the workers with HELIAFC_FAST=1 exactly when the campaign has --fast"
+        )
+
+
 def run_chunk(
     plan: Plan,
     run_ids: Sequence[int],
@@ -262,6 +281,7 @@ def run_chunk(
     parent knows which runs a crashed worker was executing.
     Without it (Dask), the caller writes the records.
     """
+    check_mode(plan)
     rdir = None if runs_dir is None else Path(runs_dir)
     markers = {i: None if rdir is None else rdir.parent / INFLIGHT_DIR / str(i) for i in run_ids}
 

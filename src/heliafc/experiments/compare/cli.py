@@ -84,6 +84,12 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentP
         "--overwrite", action="store_true", help="replace the files of a comparison in --out"
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--fast",
+        action="store_true",
+        help="the fast mode (HELIAFC_FAST=1): fused multiply-adds and polynomial trigonometry, "
+        "results within rounding of the default ones (docs/architecture.md, The fast mode)",
+    )
     return parser
 
 

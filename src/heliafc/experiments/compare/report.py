@@ -19,7 +19,7 @@ from heliafc.experiments.compare.stats import STATUSES
 from heliafc.experiments.compare.verdict import RULE, verdict_text
 from heliafc.experiments.scenario import Scenario
 from heliafc.support.files import write_json, write_text
-from heliafc.support.provenance import git_revision, machine, package_version
+from heliafc.support.provenance import fast_mode_entry, git_revision, machine, package_version
 
 __all__ = [
     "COMPARE_FILES",
@@ -133,6 +133,7 @@ def compare_document(
         "version": package_version(),
         "git_revision": git_revision(),
         "machine": machine(),
+        **fast_mode_entry(),
         "controllers": list(controllers),
         "seeds": seeds,
         "seed_rule": SEED_RULE,
