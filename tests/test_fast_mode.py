@@ -121,8 +121,8 @@ def _tiny_scenario(tmp: Path) -> Path:
 
 @pytest.mark.slow
 def test_fast_flag_marks_the_campaign_and_resume_keeps_the_mode(tmp_path: Path) -> None:
-    """``--fast`` restarts the command in the fast mode; its manifest says so; resuming it in
-    the default mode, or a default campaign with ``--fast``, is refused in one line."""
+    """``--fast`` restarts the command in the fast mode; the campaign's manifest says so and
+    resuming it in the default mode is refused in one line; a comparison's document says so."""
     scen, out = _tiny_scenario(tmp_path), tmp_path / "camp"
     base = ["-m", "heliafc.cli", "montecarlo", str(scen), "--runs", "2", "--out", str(out)]
     base += ["--executor", "serial", "--no-progress"]
@@ -132,6 +132,12 @@ def test_fast_flag_marks_the_campaign_and_resume_keeps_the_mode(tmp_path: Path) 
     again = _python([*base, "--resume"], "0", tmp_path)
     assert again.returncode == 2
     assert again.stderr.count("\n") == 1 and "fast_mode: true there, null here" in again.stderr
+    cmp_out = tmp_path / "cmp"
+    cmp = ["-m", "heliafc.cli", "compare", str(scen), "--controllers", "hinf", "--seeds", "1"]
+    done = _python([*cmp, "--out", str(cmp_out), "--no-progress", "--fast"], "0", tmp_path)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads((cmp_out / "compare.json").read_text())
+    assert doc["fast_mode"] is True and doc["command"].endswith(f"--fast --out {cmp_out}")
 
 
 def test_fast_flag_in_a_default_process_is_a_usage_error(

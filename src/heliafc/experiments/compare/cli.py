@@ -127,6 +127,8 @@ def _command(args: argparse.Namespace, controllers: Sequence[str]) -> str:
     parts += ["--seeds", str(args.seeds)]
     if args.rotor:
         parts += ["--rotor", args.rotor]
+    if getattr(args, "fast", False):
+        parts.append("--fast")
     return " ".join([*parts, "--out", str(args.out)])
 
 
