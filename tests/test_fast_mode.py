@@ -72,6 +72,17 @@ def test_atan2_against_the_c_library() -> None:
     assert poly_atan2(0.0, 0.0) == 0.0
 
 
+def test_tan_and_asin_against_the_c_library() -> None:
+    """tan (sin / cos of one reduction) within 3 units in the last place over the pitch
+    range of the kernels (|theta| < 85 deg) and beyond; asin (by atan2) within 3."""
+    from heliafc._trig import _fast_asin, _fast_tan
+
+    for v in np.linspace(-1.5, 1.5, 30001):
+        assert _ulps(_fast_tan(float(v)), math.tan(v)) <= 3.0, v
+    for v in np.linspace(-1.0, 1.0, 30001):
+        assert _ulps(_fast_asin(float(v)), math.asin(v)) <= 3.0, v
+
+
 _RUN = """
 import json, math, sys
 import numpy as np
