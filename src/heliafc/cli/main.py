@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -366,25 +365,6 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
-def _enter_fast_mode(args_list: list[str], in_process: bool) -> None:
-    """Run this command in the fast mode: the mode is fixed when heliafc is imported, so
-    the command starts again in a new Python with ``HELIAFC_FAST=1`` (the same process id,
-    ``os.execve``); a caller of :func:`main` with its own ``argv`` gets a UsageError."""
-    from heliafc._jit import FAST, FAST_ENV
-
-    if FAST:
-        return
-    if in_process:
-        raise UsageError(
-            f"--fast: this Python imported heliafc without {FAST_ENV}=1 (the mode is fixed at "
-            f"import); run the heliafc command, or set {FAST_ENV}=1 before Python starts"
-        )
-    sys.stdout.flush()
-    sys.stderr.flush()
-    env = {**os.environ, FAST_ENV: "1"}
-    os.execve(sys.executable, [sys.executable, "-m", "heliafc.cli", *args_list], env)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``heliafc``; returns the exit code."""
     try:
@@ -404,7 +384,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code) if isinstance(exc.code, int) else EXIT_USAGE
     try:
         if getattr(args, "fast", False):
-            _enter_fast_mode(args_list, in_process=argv is not None)
+            from heliafc.cli.fast_mode import enter_fast_mode
+
+            refusal = enter_fast_mode(args_list, in_process=argv is not None)
+            if refusal:
+                raise UsageError(refusal)
         return int(args.handler(args))
     except (ScenarioError, ParameterError, UsageError) as exc:
         print(f"heliafc {args.command}: error: {' '.join(str(exc).split())}", file=sys.stderr)
