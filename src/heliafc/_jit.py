@@ -35,7 +35,16 @@ from typing import Any, TypeVar
 from numba import __version__ as numba_version
 from numba import njit
 
-__all__ = ["CACHE_DIR", "FAST", "FASTMATH", "inline_twin", "jit", "jit_inline", "jit_unmanaged"]
+__all__ = [
+    "CACHE_DIR",
+    "FAST",
+    "FASTMATH",
+    "inline_twin",
+    "jit",
+    "jit_exact",
+    "jit_inline",
+    "jit_unmanaged",
+]
 
 F = TypeVar("F")
 
@@ -119,6 +128,14 @@ def jit(func: F) -> F:
     """Compile ``func`` with numba (``njit``, cached, numpy error model)."""
     with _cache_dir():
         compiled: Any = njit(cache=True, error_model="numpy", fastmath=FASTMATH)(func)
+    return compiled
+
+
+def jit_exact(func: F) -> F:
+    """Like :func:`jit`, without the fast mode's relaxations in either mode: for code whose
+    results must not depend on the mode (the random draws, :mod:`heliafc.model.streams`)."""
+    with _cache_dir():
+        compiled: Any = njit(cache=True, error_model="numpy")(func)
     return compiled
 
 

@@ -70,6 +70,22 @@ def _key(run: RunInputs, data: ControllerData) -> tuple[Any, ...]:
     )
 
 
+#: The noise tables last stacked for a batch, and their stack: a campaign runs each batch of
+#: seeds through every controller in turn, and the kernel only reads the stack.
+_last_stack: dict[tuple[int, ...], tuple[list[np.ndarray], np.ndarray]] = {}
+
+
+def _stacked_noise(tables: list[np.ndarray]) -> np.ndarray:
+    """``np.stack(tables)``, the previous stack again when the same table objects come
+    again in the same order (the run inputs keep each seed's table, :mod:`heliafc.sim.run_inputs`)."""
+    key = tuple(id(t) for t in tables)
+    kept = _last_stack.get(key)
+    if kept is None:
+        _last_stack.clear()
+        kept = _last_stack[key] = (tables, np.stack(tables))  # the tables held: ids stay theirs
+    return kept[1]
+
+
 def _run_group(group: list[Prepared], results: list[Result | None]) -> None:
     """The runs of ``group`` (one key, at most LANES) through the batched kernel."""
     if len(group) == 1:
@@ -94,7 +110,7 @@ def _run_group(group: list[Prepared], results: list[Result | None]) -> None:
         first.ref_sines,
         first.dist,
         first.air,
-        np.stack([r.noise for _, r, _ in group]),
+        _stacked_noise([r.noise for _, r, _ in group]),
         carrier(int(first.opts[L.O_CTRL]), firstd.params),
         xc,
         out,

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from heliafc.model.streams import IMU_STREAM, stream
+from heliafc.model.streams import IMU_STREAM, normal_table, stream
 from heliafc.params import Helicopter
 from heliafc.sim import devices_layout as D
 from heliafc.sim.actuators import FEEDBACKS, FLAPPING, command_ring_size, flapping_time_constant
@@ -113,8 +113,8 @@ def _pack_imu(
         return np.zeros((1, D.N_DEV_NOISE))  # the loop reuses a single row
     rng = stream(config.seed, IMU_STREAM)
     table = np.zeros((n_samples, D.N_DEV_NOISE))
-    steps = rng.normal(0.0, imu.bias_random_walk * math.sqrt(period), size=(n_samples, 3))
+    steps = normal_table(rng, 0.0, imu.bias_random_walk * math.sqrt(period), n_samples, 3)
     steps[0] = 0.0  # the bias starts at its constant part
     table[:, 0:3] = np.cumsum(steps, axis=0)
-    table[:, 3:6] = rng.normal(0.0, imu.gyro_noise, size=(n_samples, 3))
+    table[:, 3:6] = normal_table(rng, 0.0, imu.gyro_noise, n_samples, 3)
     return table

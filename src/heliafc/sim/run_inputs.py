@@ -19,6 +19,7 @@ from heliafc.model.inverse_aero import inverse_aero
 from heliafc.model.layout import N_STATE, P_G, P_M, pack_params
 from heliafc.model.plant import DESIGN, FULL
 from heliafc.model.rigid_body import euler_to_quat
+from heliafc.model.streams import normal_table
 from heliafc.model.trim import rotor_code
 from heliafc.model.wind import wind_table
 from heliafc.params import Helicopter
@@ -193,7 +194,7 @@ def _noise_table(
     std = math.sqrt(variance)
     rng = np.random.default_rng(seed)
     if rate is None:
-        return rng.normal(0.0, std, size=(n_meas, 6))
+        return normal_table(rng, 0.0, std, n_meas, 6)
     meas_rate = 1.0 / (dt * max(sps, 1))
     if not 0.0 < rate <= meas_rate * (1.0 + 1e-9):
         raise ValueError(
@@ -201,5 +202,5 @@ def _noise_table(
         )
     t_meas = np.arange(n_meas) * (dt * max(sps, 1))
     idx = np.floor(t_meas * rate + 1e-9).astype(np.int64)
-    draws = rng.normal(0.0, std, size=(int(idx[-1]) + 1, 6))
+    draws = normal_table(rng, 0.0, std, int(idx[-1]) + 1, 6)
     return np.ascontiguousarray(draws[idx])
