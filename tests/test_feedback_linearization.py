@@ -152,11 +152,14 @@ def test_B_invertible_except_zero_thrust() -> None:
 
 
 def test_wrap_angle_equals_python_modulo_bit_for_bit() -> None:
-    """The compiled wrap (fast path inside [-pi, pi)) against Python's float modulo, the
-    definition, on random angles and the edges (-pi, just below pi, multiples of 2 pi)."""
+    """The compiled wrap (its branches one turn either side of [-pi, pi) and the fmod
+    beyond) against Python's float modulo, the definition, on random angles and the edges
+    of every branch (odd multiples of pi and their neighbours)."""
     rng = np.random.default_rng(7)
-    edges = [-math.pi, math.pi, math.nextafter(math.pi, 0.0), 0.0, -0.0, 2 * math.pi,
-             -2 * math.pi, 1e-300, -1e-300, 3 * math.pi, -3 * math.pi, 1e6, -1e6]  # fmt: skip
+    edges = [0.0, -0.0, 1e-300, -1e-300, 1e6, -1e6, 2 * math.pi, -2 * math.pi]
+    for k in (-5, -3, -1, 1, 3, 5):  # y = a + pi at -4 pi, -2 pi, 0, 2 pi, 4 pi, 6 pi
+        a = k * math.pi
+        edges += [a, math.nextafter(a, -math.inf), math.nextafter(a, math.inf)]
     for a in [*edges, *rng.uniform(-20.0, 20.0, 2000), *rng.uniform(-3.2, 3.2, 2000)]:
         want = (a + math.pi) % (2.0 * math.pi) - math.pi
         got = wrap_angle(float(a))

@@ -54,13 +54,22 @@ F15 = tuple[
 F9 = tuple[float, float, float, float, float, float, float, float, float]
 
 
+_TWO_PI = 2.0 * math.pi
+
+
 @jit
 def wrap_angle(a: float) -> float:
-    """Angle wrapped to [-pi, pi): (a + pi) mod 2 pi - pi."""
+    """Angle wrapped to [-pi, pi): (a + pi) mod 2 pi - pi, Python's float modulo (the
+    remainder of fmod, moved by one 2 pi onto the divisor's sign), without the fmod call
+    within one turn either side of [0, 2 pi)."""
     y = a + math.pi
-    if 0.0 <= y < 2.0 * math.pi:  # then y mod 2 pi is y exactly: the common case, no fmod
+    if 0.0 <= y < _TWO_PI:  # then y mod 2 pi is y exactly: the common case
         return y - math.pi
-    return y % (2.0 * math.pi) - math.pi
+    if _TWO_PI <= y < 2.0 * _TWO_PI:  # fmod(y, 2 pi) = y - 2 pi, exact (Sterbenz)
+        return (y - _TWO_PI) - math.pi
+    if -_TWO_PI <= y < 0.0:  # fmod(y, 2 pi) = y, then + 2 pi rounded, as the modulo does
+        return (y + _TWO_PI) - math.pi
+    return y % _TWO_PI - math.pi
 
 
 @jit_unmanaged

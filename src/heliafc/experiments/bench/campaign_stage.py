@@ -11,7 +11,8 @@ its noise and disturbance draws, its set-up (``RunInputs``, the controller
 design), the simulation and its record; not timed are the pool start and the
 writing of files, which a campaign does once or in the parent. The stage also
 measures, on one core, how much of a run the set-up is (``prepare``) and the
-noise draw alone (``numpy.random.default_rng(seed).normal``), and asks the
+noise draw alone (the compiled draw runs use, beside NumPy's
+``default_rng(seed).normal``), and asks the
 batched kernel whether it vectorized (``heliafc.sim.batch.vectorization_report``,
 where it exists).
 """
@@ -38,6 +39,7 @@ from heliafc.experiments.campaign.runner import campaign_plan, default_chunk_siz
 from heliafc.experiments.campaign.seeding import as_vary
 from heliafc.experiments.campaign.worker import Plan, run_chunk
 from heliafc.experiments.scenario import load_scenario
+from heliafc.model.streams import normal_table
 from heliafc.sim.run_inputs import clear_noise_tables
 from heliafc.sim.simulate import prepare, simulate, steps
 from heliafc.support.processes import process_pool
@@ -177,14 +179,20 @@ def _setup_share(plan: Plan, repeat: int) -> dict[str, Any]:
         n_meas = n + 1 if sps == 0 else (n + sps - 1) // sps
         std = math.sqrt(cfg.accel_noise_variance)
 
-        def noise(seed: int = cfg.seed, size: int = n_meas, s: float = std) -> np.ndarray:
+        def numpy_noise(seed: int = cfg.seed, size: int = n_meas, s: float = std) -> np.ndarray:
             return np.random.default_rng(seed).normal(0.0, s, size=(size, 6))
 
+        def noise(seed: int = cfg.seed, size: int = n_meas, s: float = std) -> np.ndarray:
+            return normal_table(np.random.default_rng(seed), 0.0, s, size, 6)
+
+        noise(size=1)  # warm
+        numpy_w, _ = timed(numpy_noise, repeat)
         noise_w, _ = timed(noise, repeat)
         out[ctrl] = {
             "simulate": stats(run_w),
             "prepare": stats(prep_w),
             "noise": stats(noise_w),
+            "noise_numpy": stats(numpy_w),
             "noise_rows": n_meas,
             "prepare_share": min(prep_w) / min(run_w),
             "noise_share": min(noise_w) / min(run_w),
@@ -279,19 +287,23 @@ def campaign_section(res: dict[str, Any]) -> list[str]:
     lines += [
         "",
         "Set-up of one run, one core, best of the repeats: `prepare` (the run's inputs, noise "
-        "and disturbance draws included, and the controller design) and the noise draw alone "
-        "(`numpy.random.default_rng(seed).normal`, one row of 6 per measurement). Each whole "
+        "and disturbance draws included, and the controller design) and the noise draw alone, "
+        "one row of 6 per measurement: heliafc's compiled draw "
+        "(`heliafc.model.streams.normal_table`, the one runs use) beside NumPy's "
+        "`default_rng(seed).normal`, which gives the same numbers. Each whole "
         "run and set-up draws its noise, as the first controller of a seed does; the next "
         "controller of that seed takes the kept table and pays the set-up less the draw:",
         "",
-        "| controller | whole run | set-up | share | noise draw | share |",
-        "|---|---|---|---|---|---|",
+        "| controller | whole run | set-up | share | noise draw | share | NumPy's draw |",
+        "|---|---|---|---|---|---|---|",
     ]
     for ctrl, s in c["setup"].items():
+        numpy_draw = s.get("noise_numpy")
         lines.append(
             f"| {ctrl} | {fmt(s['simulate']['best_s'])} s | {fmt(s['prepare']['best_s'])} s "
             f"| {fmt(100 * s['prepare_share'])} % | {fmt(s['noise']['best_s'])} s "
-            f"({s['noise_rows']} rows) | {fmt(100 * s['noise_share'])} % |"
+            f"({s['noise_rows']} rows) | {fmt(100 * s['noise_share'])} % "
+            f"| {fmt(numpy_draw['best_s']) + ' s' if numpy_draw else 'not measured'} |"
         )
     v = c["vectorization"]
     lines += ["", "Vectorization of the batched kernel (`heliafc.sim.batch.vectorization_report`):"]
