@@ -183,13 +183,15 @@ def test_series_runs_are_recomputed_by_the_scalar_rotor() -> None:
 
 def test_vectorization_report_counts_packed_arithmetic() -> None:
     """The plant's right-hand side, the hinf / afc_hinf control law and estimate and the AFC
-    prefilter each compile to packed arithmetic across the runs (on a machine with AVX2)."""
+    prefilter each compile to packed arithmetic across the runs (on a machine with AVX2).
+    Each has more than 50 arithmetic instructions: the estimate's formula is about 65
+    operations, one instruction each where one AVX-512 register holds all eight runs."""
     report = vectorization_report()
     assert report["lanes"] == LANES
     names = [f["function"].rsplit(".", 1)[1] for f in report["functions"]]
     assert names == ["lanes_full_bemt", "lanes_estimate", "lanes_fl_law", "lanes_prefilter"]
     for f in report["functions"]:
-        assert f["packed"] + f["scalar"] > 100, f
+        assert f["packed"] + f["scalar"] > 50, f
     cpuinfo = Path("/proc/cpuinfo")
     if cpuinfo.exists() and " avx2" in cpuinfo.read_text():
         assert report["vectorized"], report

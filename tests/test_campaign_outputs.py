@@ -4,6 +4,7 @@ generated blocks of docs/montecarlo.md made by heliafc.experiments.campaign.reco
 from __future__ import annotations
 
 import csv
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -120,6 +121,21 @@ def test_record_writes_a_stamped_block_with_the_summary(tmp_path: Path) -> None:
     assert text.startswith("# Doc\n\ntext\n")
 
 
+def test_record_states_the_verdict_of_a_campaigns_wall_time_target(tmp_path: Path) -> None:
+    """A campaign with a target gets its verdict by the benchmark's rule: met at or under the
+    limit on 2 workers, not met over it, not measured on another number of workers."""
+    cs = run_campaign(
+        "exp1", 2, tmp_path / "c", executor="serial", progress=False, run_fn=FakeSim(),
+        figures=False,
+    )  # fmt: skip
+    spec = rec.Recorded("mc-test", "exp1", 2, 0, target_s=300.0)
+    at = {e: rec.render(spec, dataclasses.replace(cs, elapsed=e), 2, 100.0) for e in (300.0, 300.5)}
+    assert "in at most 300 s" in at[300.0] and "**yes**" in at[300.0]
+    assert "**no**" in at[300.5]
+    assert "**not measured**" in rec.render(spec, dataclasses.replace(cs, elapsed=1.0), 1, 100.0)
+    assert "Target" not in rec.render(rec.Recorded("mc-test", "exp1", 2, 0), cs, 2, 100.0)
+
+
 def test_record_refuses_a_missing_document(tmp_path: Path, capsys: Any) -> None:
     assert rec.main([str(tmp_path / "nope.md")]) == 2
     err = capsys.readouterr().err
@@ -138,4 +154,6 @@ def test_doc_blocks_are_generated_by_the_named_command(spec: rec.Recorded) -> No
         row = next(line for line in block.splitlines() if line.startswith(f"| {ctrl} |"))
         counts = [int(c) for c in row.strip("|").split("|")[1:5]]
         assert sum(counts) == spec.runs
+    if spec.target_s is not None:
+        assert f"in at most {spec.target_s:g} s (docs/benchmarks.md" in block
     assert "make montecarlo-record" in DOC.read_text()

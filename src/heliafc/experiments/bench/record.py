@@ -20,6 +20,7 @@ from heliafc.support.files import write_text
 from heliafc.support.text import block_markers, replace_block, stamp_line
 
 __all__ = [
+    "CAMPAIGN_LIMIT_S",
     "OTHER_LOAD",
     "TARGETS",
     "Target",
@@ -31,6 +32,8 @@ __all__ = [
     "verdict",
 ]
 
+#: The wall-time target of ``heliafc montecarlo exp1 --runs 10000`` on 2 cores, s.
+CAMPAIGN_LIMIT_S = 300.0
 #: A 1-minute load average at the start of the run at least this high counts as other load.
 OTHER_LOAD = 0.5
 
@@ -165,7 +168,7 @@ TARGETS: tuple[Target, ...] = (
     ),
     Target(
         "`heliafc montecarlo exp1 --runs 10000` on 2 cores in at most 300 s",
-        300.0,
+        CAMPAIGN_LIMIT_S,
         True,
         "s",
         _campaign,

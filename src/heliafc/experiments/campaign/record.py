@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from heliafc.experiments.bench.record import CAMPAIGN_LIMIT_S, verdict
 from heliafc.experiments.campaign.runner import (
     CampaignSummary,
     as_scenario,
@@ -60,6 +61,8 @@ class Recorded:
     against : str or None
         For a campaign of the fast mode (``--fast``): the block of the default-mode
         campaign of the same draws, recorded before it, that it is compared with.
+    target_s : float or None
+        A wall-time target of the campaign on 2 cores, s; the block gives its verdict.
     """
 
     block: str
@@ -68,6 +71,7 @@ class Recorded:
     seed: int
     vary: tuple[str, ...] = ()
     against: str | None = None
+    target_s: float | None = None
 
     @property
     def fast(self) -> bool:
@@ -83,13 +87,14 @@ class Recorded:
         )
 
 
+VARY_10K = ("mass=10%", "Ixx=20%")
 #: The campaigns of docs/montecarlo.md: experiment 1 with mass and roll inertia unknown to
 #: the controller, random gusts, and experiment 1 at the scale of a large study.
 CAMPAIGNS = (
     Recorded("montecarlo-exp1", "exp1", 1000, 1, ("mass=10%", "Ixx=20%")),
     Recorded("montecarlo-gust", "gust", 100, 7),
-    Recorded("montecarlo-10k", "exp1", 10000, 2, ("mass=10%", "Ixx=20%")),
-    Recorded("montecarlo-10k-fast", "exp1", 10000, 2, ("mass=10%", "Ixx=20%"), "montecarlo-10k"),
+    Recorded("montecarlo-10k", "exp1", 10000, 2, VARY_10K, target_s=CAMPAIGN_LIMIT_S),
+    Recorded("montecarlo-10k-fast", "exp1", 10000, 2, VARY_10K, "montecarlo-10k", CAMPAIGN_LIMIT_S),
 )
 
 
@@ -177,6 +182,14 @@ def render(
         lines.append("| " + " | ".join(str(v) for v in cells) + " |")
     if differences is not None:
         lines += ["", _differences_text(spec, differences)]
+    if spec.target_s is not None:
+        met = verdict([cs.elapsed], spec.target_s, True) if workers == 2 else "not measured"
+        lines += [
+            "",
+            f"Target, this campaign on 2 cores in at most {spec.target_s:g} s (docs/benchmarks.md, "
+            f"targets): **{met}** (rule: `heliafc.experiments.bench.record.verdict` on the wall "
+            "time above; *not measured* on another number of workers).",
+        ]
     return "\n".join(lines)
 
 
