@@ -212,13 +212,14 @@ def vectorization() -> dict[str, Any]:
 
 def campaign_stage(ctx: Context) -> dict[str, Any]:
     """Simulations per minute, per run and batched, on 1 and ``workers`` processes."""
-    runs, duration = ctx.plan.campaign_runs, ctx.plan.campaign_s
+    runs, duration, repeat = ctx.plan.campaign_runs, ctx.plan.campaign_s, ctx.plan.campaign_repeat
     plan = _plan(duration, runs)
     rows = []
     for workers in sorted({1, ctx.plan.workers}):
         for path in _PATHS:
             ctx.progress(f"{path}, {workers} worker(s)")
-            rows.append(_pooled(plan, runs, workers, path == "batched"))
+            tries = [_pooled(plan, runs, workers, path == "batched") for _ in range(repeat)]
+            rows.append({**min(tries, key=lambda r: r["wall_s"]), "repeats": repeat})
     ctx.progress("set-up share")
     setup = _setup_share(plan, ctx.plan.repeat)
     ctx.progress("campaign machinery alone")
@@ -255,14 +256,16 @@ def campaign_section(res: dict[str, Any]) -> list[str]:
         f"### Campaign of {c['scenario']} ({c['runs']} runs of {fmt(c['duration_s'])} s, "
         f"{ctrls}, --vary {' '.join(c['vary'])})",
         "",
-        "| path | workers | runs per chunk | wall | simulations per min | runs per min "
+        "| path | workers | runs per chunk | wall, fastest of the tries | simulations per min "
+        "| runs per min "
         "| failed | pool start (not counted) |",
         "|---|---|---|---|---|---|---|---|",
     ]
     names = {"per_run": "one `simulate` per run", "batched": "`simulate_batch` per chunk"}
     for r in c["rows"]:
         lines.append(
-            f"| {names[r['path']]} | {r['workers']} | {r['chunk']} | {fmt(r['wall_s'])} s "
+            f"| {names[r['path']]} | {r['workers']} | {r['chunk']} "
+            f"| {fmt(r['wall_s'])} s ({r.get('repeats', 1)}) "
             f"| {fmt(r['sims_per_min'])} | {fmt(r['runs_per_min'])} | {r['failed']} "
             f"| {fmt(r['pool_start_s'])} s |"
         )

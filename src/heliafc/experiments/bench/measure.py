@@ -56,9 +56,12 @@ class Plan:
     samp_s: float = 2.0
     samp_pc_s: float = 1.0
     samp_plain_s: float = 0.5
-    #: Runs and duration (s) of the campaign stage's exp1 campaign.
+    #: Runs and duration (s) of the campaign stage's exp1 campaign, and how many times each
+    #: path is timed on a fresh pool (the fastest counts: a few seconds of wall time on a
+    #: shared machine are easily lengthened by other load).
     campaign_runs: int = 64
     campaign_s: float = 100.0
+    campaign_repeat: int = 3
     #: Runs of the campaign stage's campaign without simulations (its own cost).
     campaign_machinery_runs: int = 10000
     #: Extra options of the timed ``heliafc reproduce`` (none: the whole paper).
@@ -84,6 +87,7 @@ def make_plan(quick: bool, workers: int) -> Plan:
             samp_plain_s=0.02,
             campaign_runs=8,
             campaign_s=2.0,
+            campaign_repeat=1,
             campaign_machinery_runs=100,
             reproduce_args=("--rotor", "linear", "--duration", "1"),
         )
