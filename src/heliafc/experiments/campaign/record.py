@@ -87,14 +87,17 @@ class Recorded:
         )
 
 
-VARY_10K = ("mass=10%", "Ixx=20%")
+#: The parameter ranges of the experiment-1 campaigns: mass and roll inertia.
+VARY_EXP1 = ("mass=10%", "Ixx=20%")
 #: The campaigns of docs/montecarlo.md: experiment 1 with mass and roll inertia unknown to
 #: the controller, random gusts, and experiment 1 at the scale of a large study.
 CAMPAIGNS = (
-    Recorded("montecarlo-exp1", "exp1", 1000, 1, ("mass=10%", "Ixx=20%")),
+    Recorded("montecarlo-exp1", "exp1", 1000, 1, VARY_EXP1),
     Recorded("montecarlo-gust", "gust", 100, 7),
-    Recorded("montecarlo-10k", "exp1", 10000, 2, VARY_10K, target_s=CAMPAIGN_LIMIT_S),
-    Recorded("montecarlo-10k-fast", "exp1", 10000, 2, VARY_10K, "montecarlo-10k", CAMPAIGN_LIMIT_S),
+    Recorded("montecarlo-10k", "exp1", 10000, 2, VARY_EXP1, target_s=CAMPAIGN_LIMIT_S),
+    Recorded(
+        "montecarlo-10k-fast", "exp1", 10000, 2, VARY_EXP1, "montecarlo-10k", CAMPAIGN_LIMIT_S
+    ),
 )
 
 
